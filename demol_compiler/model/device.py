@@ -1,0 +1,279 @@
+"""Device spec: transmons, their readout resonators, drive lines and AWG limits.
+
+Units (see `demol_compiler.conventions`): frequencies f in GHz, rates as kappa/2pi in GHz
+(or lifetimes in ns), time in ns, temperature in K, drive scale in rad/ns per unit sample.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from pathlib import Path
+from typing import Literal
+
+import yaml
+from pydantic import Field, ValidationError, model_validator
+
+from ..conventions import TWO_PI, thermal_occupation
+from ..errors import SpecError
+from .base import FrozenModel
+
+__all__ = [
+    "ModeSpec",
+    "TransmonSpec",
+    "ResonatorSpec",
+    "MixerSpec",
+    "LineSpec",
+    "QubitSpec",
+    "PipelineConfig",
+    "DeviceSpec",
+    "load_device",
+    "builtin_device_names",
+    "format_validation_error",
+]
+
+_BUILTIN_DIR = Path(__file__).resolve().parent.parent / "devices"
+
+
+class ModeSpec(FrozenModel):
+    """One bosonic mode. Give decay as `decay_rate` (kappa/2pi, GHz) or `t1` (ns, = 1/kappa),
+    and dephasing as `dephasing_rate` (gamma/2pi, GHz, the coefficient of gamma/2 D[a^dag a])
+    or `t2` (ns). With D[a^dag a] weighted gamma/2 the 0-1 coherence decays at gamma/4, so
+    1/T2 = kappa/2 + gamma/4."""
+
+    levels: int = Field(ge=3, le=200, description="truncation (number of Fock levels)")
+    frequency: float = Field(gt=0.0, le=1000.0, description="bare frequency f (GHz)")
+    decay_rate: float | None = Field(default=None, ge=0.0, description="kappa/2pi (GHz)")
+    t1: float | None = Field(default=None, gt=0.0, description="1/kappa (ns)")
+    dephasing_rate: float | None = Field(default=None, ge=0.0, description="gamma/2pi (GHz)")
+    t2: float | None = Field(default=None, gt=0.0, description="coherence time T2 (ns)")
+
+    @model_validator(mode="after")
+    def _one_of_each(self) -> "ModeSpec":
+        if (self.decay_rate is None) == (self.t1 is None):
+            raise ValueError("give exactly one of decay_rate (GHz) or t1 (ns)")
+        if (self.dephasing_rate is None) == (self.t2 is None):
+            raise ValueError("give exactly one of dephasing_rate (GHz) or t2 (ns)")
+        if self.t2 is not None and self.t2 > 2.0 / self.kappa + 1e-9 * self.t2:
+            raise ValueError(
+                f"t2 = {self.t2} ns exceeds 2*T1 = {2.0 / self.kappa:.6g} ns, which is unphysical"
+            )
+        return self
+
+    @property
+    def omega(self) -> float:
+        """Bare angular frequency (rad/ns)."""
+        return TWO_PI * self.frequency
+
+    @property
+    def kappa(self) -> float:
+        """Energy decay rate kappa (1/ns) in kappa D[a]."""
+        if self.decay_rate is not None:
+            return TWO_PI * self.decay_rate
+        return 1.0 / self.t1  # type: ignore[operator]
+
+    @property
+    def gamma(self) -> float:
+        """Dephasing rate gamma (1/ns) in (gamma/2) D[a^dag a]."""
+        if self.dephasing_rate is not None:
+            return TWO_PI * self.dephasing_rate
+        return max(0.0, 4.0 * (1.0 / self.t2 - 0.5 * self.kappa))  # type: ignore[operator]
+
+
+class TransmonSpec(ModeSpec):
+    """Duffing transmon: H = w a^dag a + (delta/2) a^dag a^dag a a."""
+
+    anharmonicity: float = Field(lt=0.0, gt=-100.0, description="delta/2pi (GHz), negative")
+
+    @property
+    def delta(self) -> float:
+        """Anharmonicity delta (rad/ns)."""
+        return TWO_PI * self.anharmonicity
+
+
+class ResonatorSpec(ModeSpec):
+    """Linear readout resonator: H = w_r a_r^dag a_r."""
+
+
+class MixerSpec(FrozenModel):
+    """IQ-mixer imperfection model (docs/schedule-format.md, "Mixer model"). The mixer plays
+    (I + dc_i) cos(w_LO t) - gain (Q + dc_q) sin(w_LO t + phase)."""
+
+    gain: float = Field(default=1.0, gt=0.0, le=10.0, description="Q/I arm gain ratio")
+    phase: float = Field(default=0.0, gt=-1.5, lt=1.5, description="Q arm phase error (rad)")
+    dc_i: float = Field(default=0.0, ge=-1.0, le=1.0, description="I DC offset (sample units)")
+    dc_q: float = Field(default=0.0, ge=-1.0, le=1.0, description="Q DC offset (sample units)")
+
+
+class LineSpec(FrozenModel):
+    """One AWG drive line with an IQ mixer and LO."""
+
+    target: Literal["transmon", "resonator"]
+    sample_rate: float = Field(gt=0.0, le=1000.0, description="AWG sample rate (GSa/s)")
+    lo_frequency: float = Field(ge=0.0, le=1000.0, description="LO frequency (GHz)")
+    if_bandwidth: float = Field(
+        gt=0.0, description="two-sided IF band (GHz): tones need |f - f_LO| <= if_bandwidth/2"
+    )
+    dac_bits: int | None = Field(default=None, ge=2, le=32, description="DAC resolution")
+    full_scale: float = Field(gt=0.0, description="drive amplitude (rad/ns) of a unit sample")
+    granularity: int = Field(default=1, ge=1, le=10_000_000, description="length multiple (samples)")
+    min_length: int = Field(default=0, ge=0, description="minimum waveform length (samples)")
+    mixer: MixerSpec | None = None
+    precorrect_mixer: bool = Field(default=True, description="pre-distort samples for `mixer`")
+
+    @model_validator(mode="after")
+    def _nyquist(self) -> "LineSpec":
+        if self.if_bandwidth > self.sample_rate * (1.0 + 1e-12):
+            raise ValueError(
+                f"if_bandwidth {self.if_bandwidth} GHz exceeds the sample rate "
+                f"{self.sample_rate} GSa/s (complex IQ Nyquist band)"
+            )
+        return self
+
+
+class QubitSpec(FrozenModel):
+    """A transmon, its readout resonator, their coupling and the two drive lines."""
+
+    transmon: TransmonSpec
+    resonator: ResonatorSpec
+    coupling: float = Field(gt=0.0, le=100.0, description="g/2pi (GHz), dipole, no RWA")
+    lines: dict[str, LineSpec]
+
+    @model_validator(mode="after")
+    def _lines(self) -> "QubitSpec":
+        targets = [line.target for line in self.lines.values()]
+        for needed in ("transmon", "resonator"):
+            if targets.count(needed) != 1:
+                raise ValueError(f"needs exactly one line with target '{needed}', found {targets.count(needed)}")
+        return self
+
+    @property
+    def g(self) -> float:
+        """Coupling g (rad/ns)."""
+        return TWO_PI * self.coupling
+
+    def line_for(self, target: str) -> tuple[str, LineSpec]:
+        """The (name, spec) of the line driving `target` ('transmon' or 'resonator')."""
+        for name, line in self.lines.items():
+            if line.target == target:
+                return name, line
+        raise SpecError(f"no line drives the {target}")  # unreachable after validation
+
+
+class PipelineConfig(FrozenModel):
+    """Which passes run: `disable` removes stages, `replace` maps a stage name to the plugin
+    that should provide it, `options` passes keyword options to a stage."""
+
+    disable: tuple[str, ...] = ()
+    replace: dict[str, str] = Field(default_factory=dict)
+    options: dict[str, dict[str, float | int | str | bool]] = Field(default_factory=dict)
+
+
+class DeviceSpec(FrozenModel):
+    """A chip: one or more qubits (each with resonator and lines) at a bath temperature."""
+
+    name: str = Field(min_length=1, max_length=200)
+    bath_temperature: float = Field(ge=0.0, le=10.0, description="bath temperature (K)")
+    qubits: dict[str, QubitSpec] = Field(min_length=1)
+    pipeline: PipelineConfig = Field(default_factory=PipelineConfig)
+
+    def qubit(self, name: str) -> QubitSpec:
+        """The qubit called `name`, or a SpecError listing the ones there are."""
+        try:
+            return self.qubits[name]
+        except KeyError:
+            raise SpecError(
+                f"device '{self.name}' has no qubit '{name}' (it has: {', '.join(self.qubits)})"
+            ) from None
+
+    def thermal_occupations(self, qubit: str) -> tuple[float, float]:
+        """n_th of (transmon, resonator) of `qubit` at the bath temperature."""
+        q = self.qubit(qubit)
+        return (
+            thermal_occupation(q.transmon.frequency, self.bath_temperature),
+            thermal_occupation(q.resonator.frequency, self.bath_temperature),
+        )
+
+    def canonical_json(self) -> str:
+        """Deterministic JSON of the spec (sorted keys): the input of `spec_hash`."""
+        return json.dumps(self.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+
+    def spec_hash(self) -> str:
+        """sha256 of the canonical JSON; keys calibrations and provenance."""
+        return hashlib.sha256(self.canonical_json().encode()).hexdigest()
+
+    def to_yaml(self) -> str:
+        """YAML text of the spec, without unset optional fields."""
+        return yaml.safe_dump(
+            self.model_dump(mode="json", exclude_none=True), sort_keys=False, default_flow_style=False
+        )
+
+
+def format_validation_error(err: ValidationError, source: str) -> str:
+    """One line naming the first bad field of a pydantic error, e.g.
+    "paper.yaml: qubits.q0.transmon.levels: Input should be >= 3 (got 2)"."""
+    first = err.errors()[0]
+    loc = ".".join(str(p) for p in first["loc"]) or "(top level)"
+    msg = first["msg"]
+    extra = ""
+    if first["type"] not in ("missing", "extra_forbidden") and "input" in first:
+        value = first["input"]
+        if not isinstance(value, (dict, list)):
+            extra = f" (got {value!r})"
+    more = f" [+{len(err.errors()) - 1} more]" if len(err.errors()) > 1 else ""
+    return f"{source}: {loc}: {msg}{extra}{more}"
+
+
+def builtin_device_names() -> list[str]:
+    """Names of the devices shipped with the package (e.g. 'paper')."""
+    return sorted(p.stem for p in _BUILTIN_DIR.glob("*.yaml"))
+
+
+def _parse_text(text: str, source: str, suffix: str) -> object:
+    try:
+        if suffix == ".json":
+            return json.loads(text)
+        return yaml.safe_load(text)
+    except (yaml.YAMLError, json.JSONDecodeError) as exc:
+        detail = str(exc).replace("\n", " ")
+        raise SpecError(f"{source}: not valid {'JSON' if suffix == '.json' else 'YAML'}: {detail}") from None
+
+
+def device_from_data(data: object, source: str) -> DeviceSpec:
+    """Validate parsed spec data; every problem becomes a one-line SpecError."""
+    if not isinstance(data, dict):
+        raise SpecError(f"{source}: a device spec must be a mapping, got {type(data).__name__}")
+    _reject_nonfinite(data, source, "")
+    try:
+        return DeviceSpec.model_validate(data)
+    except ValidationError as err:
+        raise SpecError(format_validation_error(err, source)) from None
+
+
+def _reject_nonfinite(node: object, source: str, path: str) -> None:
+    if isinstance(node, float) and not math.isfinite(node):
+        raise SpecError(f"{source}: {path.lstrip('.')}: must be a finite number (got {node!r})")
+    if isinstance(node, dict):
+        for key, value in node.items():
+            _reject_nonfinite(value, source, f"{path}.{key}")
+    elif isinstance(node, list):
+        for i, value in enumerate(node):
+            _reject_nonfinite(value, source, f"{path}.{i}")
+
+
+def load_device(name_or_path: str | Path) -> DeviceSpec:
+    """Load a built-in device by name ('paper') or a YAML/JSON spec file."""
+    text_name = str(name_or_path)
+    if text_name in builtin_device_names():
+        path = _BUILTIN_DIR / f"{text_name}.yaml"
+    else:
+        path = Path(name_or_path)
+        if not path.exists():
+            builtins = ", ".join(builtin_device_names())
+            raise SpecError(f"device '{text_name}': no such file and no built-in device of that name (built-in: {builtins})")
+    try:
+        text = path.read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SpecError(f"{path}: cannot read device spec: {exc}") from None
+    return device_from_data(_parse_text(text, str(path), path.suffix.lower()), str(path))

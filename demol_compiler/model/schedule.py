@@ -1,0 +1,195 @@
+"""Schedule IR: timed pulse events per stage block, and the sampled (AWG-ready) schedule.
+
+Timing convention: a pulse's envelope times (t0, t1) and its carrier phase refer to the
+block-local time tau = t - block.start (ns); absolute time t = 0 is the schedule start,
+where every LO has phase zero. A pulse contributes only inside its block window.
+Tone: Omega(t) = E(tau) cos(w tau + phi) + drag * E'(tau) sin(w tau + phi), w = 2 pi f.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Annotated, Literal, Union
+
+import numpy as np
+from pydantic import Field
+
+from .base import FrozenModel
+from .device import DeviceSpec, MixerSpec
+from .instruction import DemolitionMeasure
+
+__all__ = [
+    "SCHEMA_VERSION",
+    "FlatTopErf",
+    "Envelope",
+    "PulseEvent",
+    "StageBlock",
+    "PassRecord",
+    "Provenance",
+    "TimedSchedule",
+    "SampledLine",
+    "SampledSchedule",
+]
+
+#: Version of the schedule file schema (docs/schedule-format.md).
+SCHEMA_VERSION = "1.0"
+
+
+class FlatTopErf(FrozenModel):
+    """Eq. (4) envelope: amplitude lambda (rad/ns), flat-top start t0 and stop t1 (ns,
+    block-local), rise time t_rise (ns)."""
+
+    kind: Literal["flat_top_erf"] = "flat_top_erf"
+    amplitude: float
+    t0: float
+    t1: float
+    t_rise: float = Field(gt=0.0)
+
+
+Envelope = Annotated[Union[FlatTopErf], Field(discriminator="kind")]
+
+
+class PulseEvent(FrozenModel):
+    """One tone on one line. Several events on a line in one block multiplex (Eq. 5)."""
+
+    line: str
+    label: str = Field(description="role of the tone, e.g. 'QR', 'RR', 'swap', 'leak'")
+    envelope: Envelope
+    frequency: float = Field(ge=0.0, description="carrier f (GHz)")
+    phase: float = Field(default=0.0, description="carrier phase at tau = 0 (rad)")
+    drag: float = Field(default=0.0, description="DRAG coefficient (ns) of the E' sin term")
+
+
+class StageBlock(FrozenModel):
+    """A stage's window [start, start + duration] (ns) and its pulses. Gaps are blocks
+    with no pulses."""
+
+    name: str
+    kind: Literal["stage", "gap"] = "stage"
+    plugin: str = Field(description="distribution:module that produced the block")
+    start: float = Field(ge=0.0)
+    duration: float = Field(ge=0.0)
+    pulses: tuple[PulseEvent, ...] = ()
+
+    @property
+    def stop(self) -> float:
+        return self.start + self.duration
+
+
+class PassRecord(FrozenModel):
+    """One pass that ran: its name, stage, providing distribution and version."""
+
+    name: str
+    stage: str
+    distribution: str
+    version: str
+
+
+class Provenance(FrozenModel):
+    """Where a schedule came from."""
+
+    package_version: str
+    device_name: str
+    device_spec_hash: str
+    passes: tuple[PassRecord, ...]
+    created: str = Field(description="UTC creation time, ISO 8601")
+    calibration: str | None = Field(default=None, description="calibration key, if any")
+
+
+class TimedSchedule(FrozenModel):
+    """Ordered stage blocks of one instruction on one qubit."""
+
+    instruction: DemolitionMeasure
+    qubit: str
+    blocks: tuple[StageBlock, ...] = ()
+
+    @property
+    def duration(self) -> float:
+        """End of the last block (ns)."""
+        return max((b.stop for b in self.blocks), default=0.0)
+
+    def append(self, block: StageBlock) -> "TimedSchedule":
+        """A copy with `block` placed after the current end."""
+        placed = block.model_copy(update={"start": self.duration})
+        return self.model_copy(update={"blocks": self.blocks + (placed,)})
+
+
+@dataclass(frozen=True, eq=False)
+class SampledLine:
+    """I/Q samples of one line. Sample k sits at t0 + k / sample_rate (ns). The line plays
+    Omega(t) = scale * [I(t) cos(w_LO t) - Q(t) sin(w_LO t)] (rad/ns) after the mixer model
+    and the schedule's reconstruction rule; samples lie in [-1, 1]."""
+
+    name: str
+    target: str
+    sample_rate: float
+    lo_frequency: float
+    t0: float
+    scale: float
+    i: np.ndarray
+    q: np.ndarray
+    dac_bits: int | None = None
+    mixer: MixerSpec | None = None
+    precorrected: bool = False
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.i.shape[0])
+
+    @property
+    def duration(self) -> float:
+        """Record length (ns)."""
+        return self.n_samples / self.sample_rate
+
+    def equals(self, other: "SampledLine") -> bool:
+        """Exact equality of metadata and arrays (bitwise, dtype included)."""
+        meta = ("name", "target", "sample_rate", "lo_frequency", "t0", "scale", "dac_bits", "mixer", "precorrected")
+        return (
+            all(getattr(self, k) == getattr(other, k) for k in meta)
+            and self.i.dtype == other.i.dtype
+            and self.q.dtype == other.q.dtype
+            and np.array_equal(self.i, other.i)
+            and np.array_equal(self.q, other.q)
+        )
+
+
+@dataclass(frozen=True, eq=False)
+class SampledSchedule:
+    """The AWG-ready schedule: the device it was compiled for (so a file can be verified on
+    its own), the timed pulse description, the sampled lines and the reconstruction rule."""
+
+    device: DeviceSpec
+    timed: TimedSchedule
+    lines: tuple[SampledLine, ...]
+    provenance: Provenance
+    reconstruction: str = "bandlimited"
+    schema_version: str = SCHEMA_VERSION
+
+    @property
+    def duration(self) -> float:
+        """Longest line record (ns)."""
+        return max((line.t0 + line.duration for line in self.lines), default=0.0)
+
+    def line(self, name: str) -> SampledLine:
+        for line in self.lines:
+            if line.name == name:
+                return line
+        raise KeyError(name)
+
+    def line_for(self, target: str) -> SampledLine:
+        for line in self.lines:
+            if line.target == target:
+                return line
+        raise KeyError(target)
+
+    def equals(self, other: "SampledSchedule") -> bool:
+        """Exact equality of everything a file holds."""
+        return (
+            self.device == other.device
+            and self.timed == other.timed
+            and self.provenance == other.provenance
+            and self.reconstruction == other.reconstruction
+            and self.schema_version == other.schema_version
+            and len(self.lines) == len(other.lines)
+            and all(a.equals(b) for a, b in zip(self.lines, other.lines))
+        )

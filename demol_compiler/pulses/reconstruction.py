@@ -1,0 +1,111 @@
+"""The reconstruction rule: the drive Omega(t) an AWG plays from a sampled line.
+
+Rule "bandlimited" (default): each of the I and Q sample streams is reconstructed by ideal
+band-limited (Whittaker-Shannon) interpolation, the record being zero outside itself. We
+evaluate it by FFT zero-padding onto a grid `UPSAMPLE` times finer (the record padded with
+`PAD` zeros on each side, so the periodic extension equals the zero extension for records
+that start and end near zero) and a natural cubic spline through that fine grid (relative
+error ~1e-6 for tones up to the Nyquist band edge). Rule "zoh": zero-order hold, the raw DAC
+staircase with no filter. Then the mixer model (`sampling.apply_mixer`) and the LO:
+    Omega(t) = scale * [I_eff(t) cos(w_LO t) - Q_eff(t) sin(w_LO t)]   (rad/ns).
+The spline is stored as per-interval cubic coefficients so jax and numpy share one evaluator.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from types import ModuleType
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ..conventions import TWO_PI
+from ..model.schedule import SampledLine
+from .sampling import apply_mixer
+
+__all__ = ["RULES", "UPSAMPLE", "PAD", "PiecewiseDrive", "reconstruct_line", "evaluate_drive"]
+
+RULES = ("bandlimited", "zoh")
+UPSAMPLE = 16
+PAD = 64
+
+
+@dataclass(frozen=True, eq=False)
+class PiecewiseDrive:
+    """Omega(t) = scale [I(t) cos(w_LO t) - Q(t) sin(w_LO t)] with I, Q piecewise cubic on
+    intervals [t_start + k h, t_start + (k+1) h); coefficients c[k] = (c0, c1, c2, c3) of
+    c0 + c1 x + c2 x^2 + c3 x^3, x = t - t_start - k h. Zero outside [t_start, t_stop)."""
+
+    t_start: float
+    h: float
+    coeff_i: np.ndarray
+    coeff_q: np.ndarray
+    lo_omega: float
+    scale: float
+
+    @property
+    def t_stop(self) -> float:
+        return self.t_start + self.h * self.coeff_i.shape[0]
+
+
+def _bandlimited_fine_grid(x: np.ndarray, upsample: int) -> np.ndarray:
+    padded = np.concatenate([np.zeros(PAD), x, np.zeros(PAD)])
+    n = padded.shape[0]
+    spectrum = np.fft.rfft(padded)
+    if n % 2 == 0:
+        spectrum[-1] *= 0.5  # split the Nyquist bin between +/- f_s/2
+    fine = np.fft.irfft(spectrum, n=n * upsample) * upsample
+    return fine
+
+
+def _spline_coefficients(values: np.ndarray, h: float) -> np.ndarray:
+    grid = np.arange(values.shape[0]) * h
+    spline = CubicSpline(grid, values, bc_type="natural")
+    c = spline.c  # shape (4, n-1), highest power first
+    return np.stack([c[3], c[2], c[1], c[0]], axis=1)
+
+
+def reconstruct_line(line: SampledLine, rule: str = "bandlimited") -> PiecewiseDrive:
+    """The piecewise drive the AWG plays for `line` under `rule` (see module docstring)."""
+    if rule not in RULES:
+        raise ValueError(f"unknown reconstruction rule {rule!r}; known: {', '.join(RULES)}")
+    i_eff, q_eff = apply_mixer(line.i.astype(np.float64), line.q.astype(np.float64), line.mixer)
+    if rule == "zoh":
+        h = 1.0 / line.sample_rate
+        coeff_i = np.zeros((line.n_samples, 4))
+        coeff_q = np.zeros((line.n_samples, 4))
+        coeff_i[:, 0], coeff_q[:, 0] = i_eff, q_eff
+        t_start = line.t0
+    else:
+        # Reconstruct the raw streams, then apply the (affine) mixer to the smooth signals.
+        fine_i = _bandlimited_fine_grid(line.i.astype(np.float64), UPSAMPLE)
+        fine_q = _bandlimited_fine_grid(line.q.astype(np.float64), UPSAMPLE)
+        fine_i, fine_q = apply_mixer(fine_i, fine_q, line.mixer)
+        h = 1.0 / (line.sample_rate * UPSAMPLE)
+        first = PAD * UPSAMPLE
+        last = first + line.n_samples * UPSAMPLE + 1
+        coeff_i = _spline_coefficients(fine_i[first:last], h)
+        coeff_q = _spline_coefficients(fine_q[first:last], h)
+        t_start = line.t0
+    return PiecewiseDrive(t_start, h, coeff_i, coeff_q, TWO_PI * line.lo_frequency, line.scale)
+
+
+def evaluate_drive(drive: PiecewiseDrive, t, xp: ModuleType = np, coeff_i=None, coeff_q=None):
+    """Omega(t) (rad/ns) of a PiecewiseDrive at times t (ns). Pass jax arrays of the
+    coefficients as `coeff_i`/`coeff_q` with xp=jax.numpy to trace it."""
+    ci = drive.coeff_i if coeff_i is None else coeff_i
+    cq = drive.coeff_q if coeff_q is None else coeff_q
+    t = xp.asarray(t)
+    n = drive.coeff_i.shape[0]
+    u = (t - drive.t_start) / drive.h
+    k = xp.clip(xp.floor(u).astype(xp.int32 if xp is not np else np.int64), 0, n - 1)
+    x = t - (drive.t_start + k * drive.h)
+    inside = (u >= 0.0) & (u < n)
+
+    def poly(c):
+        return ((c[k, 3] * x + c[k, 2]) * x + c[k, 1]) * x + c[k, 0]
+
+    i_t, q_t = poly(ci), poly(cq)
+    arg = drive.lo_omega * t
+    value = drive.scale * (i_t * xp.cos(arg) - q_t * xp.sin(arg))
+    return xp.where(inside, value, 0.0)

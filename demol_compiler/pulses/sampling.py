@@ -1,0 +1,143 @@
+"""Sampling and legalisation: a line's Omega(t) -> normalised I/Q samples against its LO.
+
+Sign convention: Omega(t) = scale * [I(t) cos(w_LO t) - Q(t) sin(w_LO t)]
+                          = scale * Re[(I + iQ)(t) e^{i w_LO t}],
+so I + iQ = b(t) / scale with b the complex baseband of `tones.baseband_from_packed`.
+Sample k of every line sits at t = k / sample_rate (ns), t0 = 0, LO phase zero at t = 0.
+`scale` is the line's full-scale drive (rad/ns per unit sample); samples lie in [-1, 1].
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+
+from ..conventions import TWO_PI
+from ..errors import LegalisationError
+from ..model.device import LineSpec, MixerSpec
+from ..model.schedule import SampledLine, TimedSchedule
+from .tones import baseband_from_packed, pack_pulses, pulses_for_line
+
+__all__ = [
+    "common_duration",
+    "check_if_band",
+    "precorrect_mixer",
+    "apply_mixer",
+    "quantise",
+    "sample_line",
+]
+
+
+def _fraction(x: float) -> Fraction:
+    return Fraction(x).limit_denominator(10**9)
+
+
+def common_duration(duration: float, lines: dict[str, LineSpec], max_duration: float) -> float:
+    """Smallest T >= duration (ns) with T * sample_rate a multiple of every line's
+    granularity and at least its min_length; a LegalisationError if T > max_duration."""
+    periods = {name: _fraction(line.granularity) / _fraction(line.sample_rate) for name, line in lines.items()}
+    grid = Fraction(0)
+    for period in periods.values():
+        grid = period if grid == 0 else Fraction(
+            math.lcm(grid.numerator, period.numerator), math.gcd(grid.denominator, period.denominator)
+        )
+    needed = max([duration] + [line.min_length / line.sample_rate for line in lines.values()])
+    steps = math.ceil(Fraction(needed).limit_denominator(10**9) / grid - Fraction(1, 10**9))
+    total = float(max(steps, 1) * grid)
+    if total > max_duration * (1.0 + 1e-12):
+        worst = max(periods, key=lambda n: periods[n])
+        line = lines[worst]
+        raise LegalisationError(
+            f"line {worst}: granularity {line.granularity} samples at {line.sample_rate} GSa/s "
+            f"(common grid {float(grid):.6g} ns) cannot be met: the {duration:.6g} ns schedule "
+            f"would pad to {total:.6g} ns > max_duration {max_duration:.6g} ns"
+        )
+    return total
+
+
+def check_if_band(schedule: TimedSchedule, name: str, line: LineSpec) -> None:
+    """Every tone on the line must lie within the line's IF band around its LO."""
+    half = 0.5 * line.if_bandwidth
+    for block in schedule.blocks:
+        for pulse in block.pulses:
+            if pulse.line != name:
+                continue
+            offset = pulse.frequency - line.lo_frequency
+            if abs(offset) > half * (1.0 + 1e-12):
+                raise LegalisationError(
+                    f"line {name}: tone '{pulse.label}' of stage {block.name} at {pulse.frequency:.6g} GHz "
+                    f"is {offset:+.6g} GHz from the LO ({line.lo_frequency} GHz), outside the "
+                    f"+/-{half:.6g} GHz IF band"
+                )
+
+
+def precorrect_mixer(i: np.ndarray, q: np.ndarray, mixer: MixerSpec) -> tuple[np.ndarray, np.ndarray]:
+    """Samples that the mixer model `apply_mixer` maps back onto (i, q)."""
+    q_pre = q / (mixer.gain * math.cos(mixer.phase)) - mixer.dc_q
+    i_pre = i - mixer.dc_i + math.tan(mixer.phase) * q
+    return i_pre, q_pre
+
+
+def apply_mixer(i, q, mixer: MixerSpec | None):
+    """What the mixer plays for programmed (i, q): (I + dc_i) cos - gain (Q + dc_q) sin(. + phase),
+    written as effective quadratures (i_eff, q_eff) of the ideal convention."""
+    if mixer is None:
+        return i, q
+    q_shift = q + mixer.dc_q
+    i_eff = i + mixer.dc_i - mixer.gain * math.sin(mixer.phase) * q_shift
+    q_eff = mixer.gain * math.cos(mixer.phase) * q_shift
+    return i_eff, q_eff
+
+
+def quantise(x: np.ndarray, bits: int) -> np.ndarray:
+    """Round to the 2^(bits-1) - 1 positive codes of a signed DAC; stays in [-1, 1]."""
+    levels = float(2 ** (bits - 1) - 1)
+    return np.round(x * levels) / levels
+
+
+def sample_line(
+    schedule: TimedSchedule,
+    name: str,
+    line: LineSpec,
+    duration: float,
+    *,
+    allow_clipping: bool = False,
+) -> SampledLine:
+    """Sample line `name` of `schedule` over [0, duration) ns into a legal SampledLine."""
+    check_if_band(schedule, name, line)
+    n = int(round(duration * line.sample_rate))
+    t = np.arange(n, dtype=np.float64) / line.sample_rate
+    packed = pack_pulses(pulses_for_line(schedule, name))
+    b = baseband_from_packed(t, packed, TWO_PI * line.lo_frequency) / line.full_scale
+    i, q = np.real(b).copy(), np.imag(b).copy()
+    precorrected = False
+    if line.mixer is not None and line.precorrect_mixer:
+        i, q = precorrect_mixer(i, q, line.mixer)
+        precorrected = True
+    peak = float(max(np.max(np.abs(i), initial=0.0), np.max(np.abs(q), initial=0.0)))
+    if peak > 1.0:
+        if not allow_clipping:
+            k = int(np.argmax(np.maximum(np.abs(i), np.abs(q))))
+            raise LegalisationError(
+                f"line {name}: waveform reaches {peak:.4g} x full scale at t = {t[k]:.4g} ns "
+                f"(full_scale {line.full_scale:.6g} rad/ns); lower the amplitudes, raise "
+                f"full_scale, or pass --allow-clipping"
+            )
+        i, q = np.clip(i, -1.0, 1.0), np.clip(q, -1.0, 1.0)
+    if line.dac_bits is not None:
+        i, q = quantise(i, line.dac_bits), quantise(q, line.dac_bits)
+    return SampledLine(
+        name=name,
+        target=line.target,
+        sample_rate=line.sample_rate,
+        lo_frequency=line.lo_frequency,
+        t0=0.0,
+        scale=line.full_scale,
+        i=i,
+        q=q,
+        dac_bits=line.dac_bits,
+        mixer=line.mixer,
+        precorrected=precorrected,
+    )
