@@ -1,0 +1,60 @@
+"""Public schedule API: read and write AWG-ready schedule files, and the IR they hold.
+
+    from demol_compiler.schedule import load_schedule, save_schedule
+    schedule = load_schedule("s.h5")          # or "s.json"; format detected from content
+    line = schedule.line_for("transmon")      # SampledLine: i, q, sample_rate, lo_frequency, ...
+    save_schedule(schedule, "copy.json")      # atomic; format chosen by extension
+
+Importing this module does not import jax (nor h5py, until an HDF5 file is touched).
+The file format is specified in docs/schedule-format.md.
+"""
+
+from .errors import ScheduleFileError
+from .model.schedule import (
+    SCHEMA_VERSION,
+    Envelope,
+    FlatTopErf,
+    PassRecord,
+    Provenance,
+    PulseEvent,
+    SampledLine,
+    SampledSchedule,
+    StageBlock,
+    TimedSchedule,
+)
+from .model.schedule_file import (
+    FORMAT_NAME,
+    KNOWN_SCHEMA_VERSIONS,
+    RECONSTRUCTION_RULES,
+    document_json_schema,
+    load_schedule,
+    save_schedule,
+    schedule_from_document,
+    schedule_from_json,
+    schedule_to_document,
+    schedule_to_json,
+)
+
+__all__ = [
+    "load_schedule",
+    "save_schedule",
+    "schedule_to_json",
+    "schedule_from_json",
+    "schedule_to_document",
+    "schedule_from_document",
+    "document_json_schema",
+    "ScheduleFileError",
+    "SCHEMA_VERSION",
+    "KNOWN_SCHEMA_VERSIONS",
+    "FORMAT_NAME",
+    "RECONSTRUCTION_RULES",
+    "SampledSchedule",
+    "SampledLine",
+    "TimedSchedule",
+    "StageBlock",
+    "PulseEvent",
+    "FlatTopErf",
+    "Envelope",
+    "Provenance",
+    "PassRecord",
+]
