@@ -1,0 +1,1 @@
+"""Pass pipeline: hookspecs, plugin discovery, pass ordering, compile context, provenance."""

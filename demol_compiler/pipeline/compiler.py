@@ -1,0 +1,64 @@
+"""compile(): instruction + device -> SampledSchedule through the planned passes."""
+
+from __future__ import annotations
+
+import datetime as _dt
+from types import ModuleType
+
+from .. import __version__
+from ..errors import PipelineError
+from ..model.device import DeviceSpec
+from ..model.instruction import DemolitionMeasure
+from ..model.schedule import Provenance, SampledSchedule, TimedSchedule
+from ..pulses.reconstruction import RULES
+from .context import CompileContext
+from .manager import plan_pipeline, run_lowering, run_stage
+from .registry import discover_plugins
+
+__all__ = ["compile_schedule"]
+
+
+def compile_schedule(
+    device: DeviceSpec,
+    instruction: DemolitionMeasure,
+    *,
+    disable: tuple[str, ...] = (),
+    replace: dict[str, str] | None = None,
+    allow_clipping: bool = False,
+    extra_plugins: dict[str, ModuleType] | None = None,
+    created: str | None = None,
+) -> SampledSchedule:
+    """Compile `instruction` for `device`. `disable`/`replace` add to the spec's own
+    pipeline config; `created` fixes the provenance time stamp (default: now, UTC)."""
+    device.qubit(instruction.qubit)  # clear error for an unknown qubit
+    config = device.pipeline
+    plugins = discover_plugins(extra_plugins)
+    stages, lowering = plan_pipeline(
+        plugins,
+        disable=tuple(config.disable) + tuple(disable),
+        replace={**config.replace, **(replace or {})},
+    )
+    ctx = CompileContext(
+        device=device,
+        instruction=instruction,
+        schedule=TimedSchedule(instruction=instruction, qubit=instruction.qubit),
+        options={k: dict(v) for k, v in config.options.items()},
+        allow_clipping=allow_clipping,
+    )
+    known = {p.name for p in stages} | {lowering.name}
+    for stage in ctx.options:
+        if stage not in known:
+            raise PipelineError(f"pipeline.options names stage '{stage}', which is not in the pipeline ({', '.join(sorted(known))})")
+    for planned in stages:
+        ctx.schedule = ctx.schedule.append(run_stage(planned, ctx))
+    lines = run_lowering(lowering, ctx)
+    provenance = Provenance(
+        package_version=__version__,
+        device_name=device.name,
+        device_spec_hash=device.spec_hash(),
+        passes=tuple(p.record() for p in stages) + (lowering.record(),),
+        created=created or _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+    )
+    return SampledSchedule(
+        device=device, timed=ctx.schedule, lines=lines, provenance=provenance, reconstruction=RULES[0]
+    )

@@ -1,0 +1,52 @@
+"""The compile context handed to every pass."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+from ..errors import PipelineError
+from ..model.device import DeviceSpec, QubitSpec
+from ..model.instruction import DemolitionMeasure
+from ..model.schedule import TimedSchedule
+from ..physics.spectrum import Transitions, transitions
+
+__all__ = ["CompileContext"]
+
+
+@dataclass
+class CompileContext:
+    """What a pass may read: the device, the instruction, the schedule built so far, the
+    dressed transitions of the qubit and its own options. Passes return new blocks; the
+    host appends them (a pass never edits the schedule in place)."""
+
+    device: DeviceSpec
+    instruction: DemolitionMeasure
+    schedule: TimedSchedule
+    options: dict[str, dict[str, object]] = field(default_factory=dict)
+    allow_clipping: bool = False
+    current_pass: str = ""
+
+    @property
+    def qubit_name(self) -> str:
+        return self.instruction.qubit
+
+    @property
+    def qubit(self) -> QubitSpec:
+        return self.device.qubit(self.instruction.qubit)
+
+    @cached_property
+    def transitions(self) -> Transitions:
+        """Dressed transition frequencies (GHz) of the qubit at its spec truncation."""
+        return transitions(self.device, self.instruction.qubit)
+
+    def line_name(self, target: str) -> str:
+        """Name of the line driving 'transmon' or 'resonator'."""
+        return self.qubit.line_for(target)[0]
+
+    def option(self, name: str, default: float) -> float:
+        """Numeric option `name` of the current pass (pipeline.options.<pass>.<name>)."""
+        value = self.options.get(self.current_pass, {}).get(name, default)
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise PipelineError(f"option {self.current_pass}.{name} must be a number, got {value!r}")
+        return float(value)

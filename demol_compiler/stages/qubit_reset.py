@@ -1,0 +1,53 @@
+"""Stage III: unconditional qubit reset through |e,0> -> |f,0> -> |g,1> (paper Sec. III C).
+
+Initial (uncalibrated) design: two transmon-line tones held together, 'ef' at the Stark-
+shifted e->f frequency with Rabi coupling sqrt(2) E/2 and 'swap' at the shifted f0->g1
+frequency with sideband coupling g~, both set to `coupling_fraction` x kappa_r / 4; the
+resonator then carries the excitation away.
+"""
+
+from __future__ import annotations
+
+import math
+
+from ..model.schedule import StageBlock
+from ..physics.spectrum import ac_stark_transitions
+from ..pipeline.hookspecs import PassRegistration, hookimpl
+from .common import flat_top_tone, sideband_amplitude
+
+OPTIONS = ("duration", "t_rise", "coupling_fraction")
+
+
+def build(ctx) -> StageBlock:
+    window = ctx.option("duration", 300.0)
+    t_rise = ctx.option("t_rise", 8.0)
+    fraction = ctx.option("coupling_fraction", 1.0)
+    q = ctx.qubit
+    detuning = q.transmon.omega - q.resonator.omega
+    coupling = fraction * 0.25 * q.resonator.kappa
+    amp_swap = sideband_amplitude(q.g, q.transmon.delta, detuning, coupling)
+    amp_ef = math.sqrt(2.0) * coupling  # <f|a^dag|e> = sqrt 2, RWA coupling sqrt(2) E / 2
+    bare = ctx.transitions
+    shifted = ac_stark_transitions(
+        ctx.device, ctx.qubit_name, [("transmon", amp_swap, bare.f0_g1), ("transmon", amp_ef, bare.ef)]
+    )
+    line = ctx.line_name("transmon")
+    pulses = (
+        flat_top_tone(line, "ef", amp_ef, window, shifted.ef, t_rise),
+        flat_top_tone(line, "swap", amp_swap, window, shifted.f0_g1, t_rise),
+    )
+    return StageBlock(name="qubit_reset", plugin="", start=0.0, duration=window, pulses=pulses)
+
+
+@hookimpl
+def demol_register_passes():
+    return [
+        PassRegistration(
+            name="qubit_reset",
+            kind="stage",
+            build=build,
+            after="gap2",
+            description="Stage III: e,0 -> f,0 -> g,1 Lambda reset",
+            option_names=OPTIONS,
+        )
+    ]
