@@ -116,7 +116,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.func(args)
     except DemolError as exc:
-        print(f"demol: error: {exc}", file=sys.stderr)
+        print(f"demol: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("demol: interrupted", file=sys.stderr)

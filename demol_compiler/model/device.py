@@ -246,7 +246,8 @@ def device_from_data(data: object, source: str) -> DeviceSpec:
         raise SpecError(f"{source}: a device spec must be a mapping, got {type(data).__name__}")
     _reject_nonfinite(data, source, "")
     try:
-        return DeviceSpec.model_validate(data)
+        # JSON mode: strict about numbers and strings, but lists may fill tuple fields
+        return DeviceSpec.model_validate_json(json.dumps(data, default=str))
     except ValidationError as err:
         raise SpecError(format_validation_error(err, source)) from None
 

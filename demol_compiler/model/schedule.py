@@ -66,8 +66,8 @@ class StageBlock(FrozenModel):
 
     name: str
     kind: Literal["stage", "gap"] = "stage"
-    plugin: str = Field(description="distribution:module that produced the block")
-    start: float = Field(ge=0.0)
+    plugin: str = Field(default="", description="distribution:module that produced the block (set by the host)")
+    start: float = Field(default=0.0, ge=0.0, description="set by the host when it places the block")
     duration: float = Field(ge=0.0)
     pulses: tuple[PulseEvent, ...] = ()
 

@@ -125,7 +125,8 @@ def plan_pipeline(
 
 
 def _plugin_failure(p: PlannedPass, exc: Exception) -> PluginError:
-    return PluginError(f"pass '{p.name}' of plugin {p.plugin.label} failed: {type(exc).__name__}: {exc}")
+    detail = " ".join(str(exc).split())
+    return PluginError(f"pass '{p.name}' of plugin {p.plugin.label} failed: {type(exc).__name__}: {detail}")
 
 
 def run_stage(p: PlannedPass, ctx: CompileContext) -> StageBlock:

@@ -1,11 +1,12 @@
 """The reconstruction rule: the drive Omega(t) an AWG plays from a sampled line.
 
 Rule "bandlimited" (default): each of the I and Q sample streams is reconstructed by ideal
-band-limited (Whittaker-Shannon) interpolation, the record being zero outside itself. We
-evaluate it by FFT zero-padding onto a grid `UPSAMPLE` times finer (the record padded with
-`PAD` zeros on each side, so the periodic extension equals the zero extension for records
-that start and end near zero) and a natural cubic spline through that fine grid (relative
-error ~1e-6 for tones up to the Nyquist band edge). Rule "zoh": zero-order hold, the raw DAC
+band-limited (Whittaker-Shannon) interpolation, the AWG holding its first sample before the
+record and its last sample after it (its idle output; both are ~0 for pulses with erf
+edges, and equal to the channel offset for mixer-precorrected streams). We evaluate it by
+FFT upsampling onto a grid `UPSAMPLE` times finer (the record extended by `PAD` held samples
+on each side) and a natural cubic spline through that fine grid (relative error ~1e-6 for
+tones up to the band edge). Rule "zoh": zero-order hold, the raw DAC
 staircase with no filter. Then the mixer model (`sampling.apply_mixer`) and the LO:
     Omega(t) = scale * [I_eff(t) cos(w_LO t) - Q_eff(t) sin(w_LO t)]   (rad/ns).
 The spline is stored as per-interval cubic coefficients so jax and numpy share one evaluator.
@@ -49,7 +50,7 @@ class PiecewiseDrive:
 
 
 def _bandlimited_fine_grid(x: np.ndarray, upsample: int) -> np.ndarray:
-    padded = np.concatenate([np.zeros(PAD), x, np.zeros(PAD)])
+    padded = np.concatenate([np.full(PAD, x[0]), x, np.full(PAD, x[-1])])
     n = padded.shape[0]
     spectrum = np.fft.rfft(padded)
     if n % 2 == 0:

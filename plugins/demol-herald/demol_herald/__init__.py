@@ -1,0 +1,42 @@
+"""Heralding stage for demol-compiler (the plugin-authoring guide's worked example).
+
+After the qubit reset, a short, weak readout tone lets an experiment herald that the reset
+worked: shots whose herald reads |e> are discarded. The pass adds a stage 'herald' after
+'qubit_reset' with one flat-top tone on the resonator line at the dressed readout frequency.
+Options (pipeline.options.herald in the device spec): duration (ns), photons, t_rise (ns).
+"""
+
+import math
+
+from demol_compiler.model.schedule import StageBlock
+from demol_compiler.pipeline.hookspecs import PassRegistration, hookimpl
+from demol_compiler.stages.common import flat_top_tone
+
+__version__ = "0.1.0"
+
+
+def build(ctx) -> StageBlock:
+    duration = ctx.option("duration", 80.0)
+    photons = ctx.option("photons", 1.0)
+    t_rise = ctx.option("t_rise", 4.0)
+    tr = ctx.transitions  # dressed frequencies (GHz) of this qubit
+    kappa = ctx.qubit.resonator.kappa  # 1/ns
+    detuning = 2 * math.pi * (tr.resonator_g - tr.readout)  # rad/ns
+    # steady state of a driven damped cavity: |alpha| = E / (2 |i D + kappa/2|)
+    amplitude = 2.0 * math.sqrt(photons) * abs(complex(0.5 * kappa, detuning))
+    tone = flat_top_tone(ctx.line_name("resonator"), "herald", amplitude, duration, tr.readout, t_rise)
+    return StageBlock(name="herald", plugin="", start=0.0, duration=duration, pulses=(tone,))
+
+
+@hookimpl
+def demol_register_passes():
+    return [
+        PassRegistration(
+            name="herald",
+            kind="stage",
+            build=build,
+            after="qubit_reset",
+            description="heralding readout tone after the reset",
+            option_names=("duration", "photons", "t_rise"),
+        )
+    ]

@@ -1,0 +1,184 @@
+"""The `demol` command: compile/show/device/plugins, acceptance checks on the compiled
+paper schedule, and clear one-line errors with no output file for every bad input."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+import yaml
+
+from demol_compiler.cli import main
+from demol_compiler.schedule import load_schedule
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def run_demol(*args, env_path=None):
+    env = dict(os.environ)
+    if env_path:
+        env["PYTHONPATH"] = os.pathsep.join([str(env_path), env.get("PYTHONPATH", "")])
+    return subprocess.run(
+        [sys.executable, "-m", "demol_compiler.cli", *map(str, args)], capture_output=True, text=True, env=env
+    )
+
+
+@pytest.fixture(scope="module")
+def compiled(tmp_path_factory):
+    d = tmp_path_factory.mktemp("compiled")
+    for ext in ("json", "h5"):
+        assert main(["compile", "paper", "--qubit", "q0", "--out", str(d / f"s.{ext}")]) == 0
+    return d
+
+
+def test_compiled_paper_schedule_meets_the_acceptance_checks(compiled, paper):
+    s = load_schedule(compiled / "s.h5")
+    targets = {line.target for line in s.lines}
+    assert targets == {"transmon", "resonator"}
+    for line in s.lines:
+        spec = paper.qubit("q0").lines[line.name]
+        assert line.sample_rate == spec.sample_rate
+        assert line.n_samples % spec.granularity == 0 and line.n_samples >= spec.min_length
+        assert np.max(np.abs(line.i)) <= 1.0 and np.max(np.abs(line.q)) <= 1.0
+        assert np.max(np.abs(line.i)) > 0.0
+    assert s.duration <= 1100.0
+    assert [b.name for b in s.timed.blocks] == ["readout_reset", "gap1", "leakage_removal", "gap2", "qubit_reset"]
+
+
+def test_json_and_hdf5_hold_identical_arrays_and_metadata(compiled):
+    a, b = load_schedule(compiled / "s.json"), load_schedule(compiled / "s.h5")
+    # the two compiles differ only in their creation time stamp
+    assert a.timed == b.timed and a.device == b.device
+    assert a.provenance.model_copy(update={"created": ""}) == b.provenance.model_copy(update={"created": ""})
+    assert all(x.equals(y) for x, y in zip(a.lines, b.lines))
+
+
+def test_show_summarises(compiled, capsys):
+    assert main(["show", str(compiled / "s.json")]) == 0
+    out = capsys.readouterr().out
+    for word in ("readout_reset", "leakage_removal", "qubit_reset", "gap1", "q0.xy", "q0.ro", "device hash"):
+        assert word in out
+
+
+def test_device_prints_loadable_yaml(capsys, paper):
+    assert main(["device", "paper"]) == 0
+    assert yaml.safe_load(capsys.readouterr().out)["qubits"]["q0"]["coupling"] == 0.13
+
+
+def test_disable_removes_the_stage(tmp_path):
+    out = tmp_path / "s.json"
+    assert main(["compile", "paper", "--qubit", "q0", "--out", str(out), "--disable", "leakage_removal"]) == 0
+    names = [b.name for b in load_schedule(out).timed.blocks]
+    assert "leakage_removal" not in names and names[0] == "readout_reset"
+
+
+def _bad_spec(tmp_path, mutate):
+    data = yaml.safe_load((ROOT / "demol_compiler" / "devices" / "paper.yaml").read_text())
+    mutate(data)
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _q(d):
+    return d["qubits"]["q0"]
+
+
+BAD_SPECS = {
+    "negative rate": (lambda d: _q(d)["resonator"].update(decay_rate=-0.01), "resonator.decay_rate"),
+    "missing field": (lambda d: _q(d)["transmon"].pop("anharmonicity"), "transmon.anharmonicity: Field required"),
+    "unknown field": (lambda d: _q(d).update(flux=0.1), "qubits.q0.flux: Extra inputs are not permitted"),
+    "levels < 3": (lambda d: _q(d)["resonator"].update(levels=2), "resonator.levels"),
+    "non-positive sample rate": (lambda d: _q(d)["lines"]["q0.xy"].update(sample_rate=-1.0), "q0.xy.sample_rate"),
+    "negative temperature": (lambda d: d.update(bath_temperature=-0.05), "bath_temperature"),
+    "string for number": (lambda d: _q(d).update(coupling="0.13"), "qubits.q0.coupling: Input should be a valid number"),
+    "granularity": (lambda d: _q(d)["lines"]["q0.ro"].update(granularity=9_000_000), "granularity 9000000 samples"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_SPECS))
+def test_bad_spec_gives_one_line_error_and_no_file(tmp_path, capsys, case):
+    mutate, expected = BAD_SPECS[case]
+    spec = _bad_spec(tmp_path, mutate)
+    out = tmp_path / "s.h5"
+    assert main(["compile", str(spec), "--qubit", "q0", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("demol: error: ") and "\n" not in err and expected in err
+    assert not out.exists() and list(tmp_path.iterdir()) == [spec]
+
+
+def test_yaml_syntax_error_via_subprocess(tmp_path):
+    spec = tmp_path / "bad.yaml"
+    spec.write_text("name: paper\nqubits: {q0: [\n")
+    r = run_demol("compile", spec, "--qubit", "q0", "--out", tmp_path / "s.json")
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "not valid YAML" in r.stderr and len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "s.json").exists()
+
+
+def test_truncated_hdf5(compiled, tmp_path):
+    data = (compiled / "s.h5").read_bytes()
+    cut = tmp_path / "cut.h5"
+    cut.write_bytes(data[: len(data) // 2])
+    r = run_demol("show", cut)
+    assert r.returncode == 2 and "Traceback" not in r.stderr and "cut.h5" in r.stderr
+
+
+def _install_fake_distribution(root: Path, name: str, source: str) -> None:
+    (root / f"{name}.py").write_text(source)
+    info = root / f"{name}-0.3.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name.replace('_', '-')}\nVersion: 0.3\n")
+    (info / "entry_points.txt").write_text(f"[demol_compiler.plugins]\n{name} = {name}\n")
+
+
+def test_plugin_that_raises_is_named(tmp_path):
+    site = tmp_path / "site"
+    site.mkdir()
+    _install_fake_distribution(
+        site,
+        "flaky_stage",
+        "from demol_compiler.pipeline.hookspecs import PassRegistration, hookimpl\n"
+        "def build(ctx):\n    raise RuntimeError('calibration table missing')\n"
+        "@hookimpl\ndef demol_register_passes():\n"
+        "    return [PassRegistration(name='flaky', kind='stage', build=build, after='qubit_reset')]\n",
+    )
+    out = tmp_path / "s.json"
+    r = run_demol("compile", "paper", "--qubit", "q0", "--out", out, env_path=site)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "pass 'flaky' of plugin 'flaky_stage' (flaky-stage 0.3) failed: RuntimeError: calibration table missing" in r.stderr
+    assert not out.exists()
+
+
+def test_plugin_that_fails_to_import_is_named(tmp_path):
+    site = tmp_path / "site"
+    site.mkdir()
+    _install_fake_distribution(site, "broken_import", "import no_such_module_anywhere\n")
+    r = run_demol("plugins", env_path=site)
+    assert r.returncode == 2 and "plugin 'broken_import' (broken-import 0.3): cannot import broken_import" in r.stderr
+
+
+def test_example_plugin_pip_installed_from_its_folder(tmp_path):
+    site = tmp_path / "site"
+    pip = subprocess.run(
+        [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(site), str(ROOT / "plugins" / "demol-herald")],
+        capture_output=True, text=True,
+    )
+    if pip.returncode != 0:
+        pytest.fail(f"pip could not install the example plugin: {pip.stderr[-500:]}")
+    listing = run_demol("plugins", env_path=site)
+    assert listing.returncode == 0 and "herald" in listing.stdout and "demol-herald" in listing.stdout
+    out = tmp_path / "s.h5"
+    assert run_demol("compile", "paper", "--qubit", "q0", "--out", out, env_path=site).returncode == 0
+    s = load_schedule(out)
+    assert [b.name for b in s.timed.blocks][-1] == "herald"
+    assert s.timed.blocks[-1].pulses[0].label == "herald" and s.duration <= 1100.0
+    herald_start = int(s.timed.blocks[-1].start * 8)
+    ro = s.line_for("resonator")
+    assert np.max(np.abs(ro.i[herald_start:])) > 1e-3  # its tone is in the samples
+    out2 = tmp_path / "s2.h5"
+    r = run_demol("compile", "paper", "--qubit", "q0", "--out", out2, "--disable", "herald", env_path=site)
+    assert r.returncode == 0 and "herald" not in [b.name for b in load_schedule(out2).timed.blocks]

@@ -1,0 +1,165 @@
+"""Pass pipeline: entry-point discovery, host-side ordering, disable/replace, plugin errors."""
+
+import types
+
+import pytest
+
+from demol_compiler.errors import PipelineError, PluginError
+from demol_compiler.model.instruction import DemolitionMeasure
+from demol_compiler.model.schedule import StageBlock
+from demol_compiler.pipeline.compiler import compile_schedule
+from demol_compiler.pipeline.hookspecs import PassRegistration, hookimpl
+from demol_compiler.pipeline.manager import plan_pipeline
+from demol_compiler.pipeline.registry import discover_plugins
+from demol_compiler.stages.common import flat_top_tone
+
+BUILTIN_ORDER = ["readout_reset", "gap1", "leakage_removal", "gap2", "qubit_reset"]
+
+
+def _plugin(name, *registrations, raise_on_register=None):
+    module = types.ModuleType(name)
+
+    @hookimpl
+    def demol_register_passes():
+        if raise_on_register:
+            raise raise_on_register
+        return list(registrations)
+
+    module.demol_register_passes = demol_register_passes
+    return module
+
+
+def _echo_block(ctx):
+    tone = flat_top_tone(ctx.line_name("transmon"), "echo", 0.5, 40.0, ctx.transitions.ge, 2.0)
+    return StageBlock(name="echo", plugin="", duration=40.0, pulses=(tone,))
+
+
+ECHO = PassRegistration(name="echo", kind="stage", build=_echo_block, after="qubit_reset")
+
+
+def _compile(paper, **kw):
+    return compile_schedule(paper, DemolitionMeasure(qubit="q0"), created="2026-01-01T00:00:00Z", **kw)
+
+
+def test_builtins_come_from_entry_points():
+    plugins = {p.name: p for p in discover_plugins()}
+    for name in ("readout_reset", "leakage_removal", "qubit_reset", "gap_insertion", "sampling"):
+        assert plugins[name].distribution == "demol-compiler"
+        assert plugins[name].module.startswith("demol_compiler.stages.")
+
+
+def test_default_order_is_the_papers(paper):
+    s = _compile(paper)
+    assert [b.name for b in s.timed.blocks] == BUILTIN_ORDER
+    assert [b.kind for b in s.timed.blocks] == ["stage", "gap", "stage", "gap", "stage"]
+    gaps = {b.name: b.duration for b in s.timed.blocks if b.kind == "gap"}
+    assert gaps == {"gap1": 50.0, "gap2": 200.0}  # 0.5 and 2 tau_r for tau_r = 100 ns
+    starts = [b.start for b in s.timed.blocks]
+    assert starts == sorted(starts) and s.timed.blocks[0].start == 0.0
+    assert [r.stage for r in s.provenance.passes] == BUILTIN_ORDER + ["sampling"]
+
+
+def test_order_does_not_depend_on_registration_order():
+    plugins = discover_plugins()
+    a, _ = plan_pipeline(plugins)
+    b, _ = plan_pipeline(list(reversed(plugins)))
+    assert [p.name for p in a] == [p.name for p in b] == BUILTIN_ORDER
+
+
+def test_extra_stage_is_placed_after_its_anchor(paper):
+    s = _compile(paper, extra_plugins={"echo": _plugin("echo", ECHO)})
+    assert [b.name for b in s.timed.blocks] == BUILTIN_ORDER + ["echo"]
+    assert s.timed.blocks[-1].pulses[0].label == "echo"
+
+
+def test_disable_a_stage_and_a_group(paper):
+    s = _compile(paper, disable=("leakage_removal",))
+    assert [b.name for b in s.timed.blocks] == ["readout_reset", "gap1", "gap2", "qubit_reset"]
+    s = _compile(paper, disable=("gap_insertion",))
+    assert [b.name for b in s.timed.blocks] == ["readout_reset", "leakage_removal", "qubit_reset"]
+
+
+def test_disable_unknown_stage(paper):
+    with pytest.raises(PipelineError, match=r"cannot disable 'nope': no such stage"):
+        _compile(paper, disable=("nope",))
+
+
+def test_cannot_disable_sampling(paper):
+    with pytest.raises(PipelineError, match="needs its lowering pass"):
+        _compile(paper, disable=("sampling",))
+
+
+def test_conflict_needs_replace_and_replace_resolves_it(paper):
+    def other_reset(ctx):
+        return StageBlock(name="qubit_reset", plugin="", duration=10.0)
+
+    mod = _plugin("fast_reset", PassRegistration(name="qubit_reset", kind="stage", build=other_reset, after="gap2"))
+    with pytest.raises(PluginError, match=r"stage 'qubit_reset' is provided by both 'qubit_reset' .* and 'fast_reset'"):
+        _compile(paper, extra_plugins={"fast_reset": mod})
+    s = _compile(paper, extra_plugins={"fast_reset": mod}, replace={"qubit_reset": "fast_reset"})
+    assert s.timed.blocks[-1].duration == 10.0 and s.provenance.passes[4].name == "fast_reset"
+
+
+def test_replace_with_a_plugin_that_does_not_provide_the_stage(paper):
+    with pytest.raises(PipelineError, match=r"cannot replace 'qubit_reset' with 'ghost'"):
+        _compile(paper, replace={"qubit_reset": "ghost"})
+
+
+def test_plugin_raising_at_registration_is_named():
+    with pytest.raises(PluginError, match=r"plugin 'boom' \(<direct> 0\): demol_register_passes raised RuntimeError: kaput"):
+        discover_plugins({"boom": _plugin("boom", raise_on_register=RuntimeError("kaput"))})
+
+
+def test_pass_raising_while_building_is_named(paper):
+    def bad(ctx):
+        raise ZeroDivisionError("oops")
+
+    mod = _plugin("bad", PassRegistration(name="bad", kind="stage", build=bad, after="qubit_reset"))
+    with pytest.raises(PluginError, match=r"pass 'bad' of plugin 'bad' \(<direct> 0\) failed: ZeroDivisionError: oops"):
+        _compile(paper, extra_plugins={"bad": mod})
+
+
+def test_missing_anchor_is_named():
+    mod = _plugin("lost", PassRegistration(name="lost", kind="stage", build=_echo_block, after="warp_drive"))
+    with pytest.raises(PluginError, match=r"pass 'lost' runs after 'warp_drive', which no plugin provides"):
+        plan_pipeline(discover_plugins({"lost": mod}))
+
+
+def test_wrong_return_type_is_named(paper):
+    mod = _plugin("weird", PassRegistration(name="weird", kind="stage", build=lambda ctx: 42, after="qubit_reset"))
+    with pytest.raises(PluginError, match=r"returned int, not a StageBlock"):
+        _compile(paper, extra_plugins={"weird": mod})
+
+
+def test_hook_returning_garbage():
+    module = types.ModuleType("junk")
+    module.demol_register_passes = hookimpl(lambda: "not a list")
+    with pytest.raises(PluginError, match="must return a list of PassRegistration"):
+        discover_plugins({"junk": module})
+
+
+def test_stage_options_from_the_spec(paper):
+    spec = paper.model_copy(
+        update={"pipeline": paper.pipeline.model_copy(update={"options": {"gap2": {"duration": 120.0}, "readout_reset": {"duration": 80.0}}})}
+    )
+    s = _compile(spec)
+    blocks = {b.name: b for b in s.timed.blocks}
+    assert blocks["gap2"].duration == 120.0 and blocks["readout_reset"].duration == 80.0
+
+
+def test_unknown_stage_option(paper):
+    spec = paper.model_copy(
+        update={"pipeline": paper.pipeline.model_copy(update={"options": {"gap1": {"colour": 3}}})}
+    )
+    with pytest.raises(PipelineError, match=r"unknown option\(s\) for stage 'gap1': colour"):
+        _compile(spec)
+
+
+def test_gap_from_residual_photons(paper):
+    spec = paper.model_copy(
+        update={"pipeline": paper.pipeline.model_copy(update={"options": {"gap1": {"residual_photons": 0.2, "target_photons": 0.002}}})}
+    )
+    s = _compile(spec)
+    gap = next(b for b in s.timed.blocks if b.name == "gap1")
+    kappa = paper.qubit("q0").resonator.kappa
+    assert gap.duration == pytest.approx(__import__("math").log(100.0) / kappa, rel=1e-9)
