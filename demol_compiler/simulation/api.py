@@ -1,0 +1,210 @@
+"""`simulate`: the lab-frame Lindblad model of a device, driven by analytic or sampled drives.
+
+All times in ns, drives in rad/ns. The solver works in the interaction picture of the bare
+H0 (exact; see `rhs`) and returns lab-frame density matrices.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Any, Sequence
+
+import numpy as np
+
+from .drives import max_drive_frequency, split_drive
+from .initial import parse_initial
+from .operators import LindbladModel, to_lab_frame
+from .result import SimulationResult
+
+__all__ = ["simulate", "default_dt", "fastest_frequency", "DT_PHASE", "trace_distance"]
+
+#: Default step: dt = DT_PHASE / (fastest interaction-picture angular frequency), i.e. this
+#: many radians of the fastest phase per step (chosen from the convergence study in
+#: docs/simulator.md: final-state trace distance ~1e-8 on the benchmark problem).
+DT_PHASE = 0.5
+
+
+def _as_pair(drives) -> tuple[Any, Any]:
+    if drives is None:
+        return None, None
+    if isinstance(drives, dict):
+        unknown = set(drives) - {"transmon", "resonator"}
+        if unknown:
+            raise ValueError(f"drives: unknown targets {sorted(unknown)}; use 'transmon' and 'resonator'")
+        return drives.get("transmon"), drives.get("resonator")
+    q, r = drives
+    return q, r
+
+
+def fastest_frequency(model: LindbladModel, drives=None) -> float:
+    """Largest angular frequency (rad/ns) of any phase in the interaction-picture H_I(t):
+    the counter-rotating coupling w_01 + w_r and each drive carrier plus its mode's frequency."""
+    dq, dr = _as_pair(drives)
+    w_q_max = float(np.max(np.abs(model.transmon_transitions())))
+    candidates = [w_q_max + model.omega_r]
+    if dq is not None:
+        candidates.append(max_drive_frequency(dq) + w_q_max)
+    if dr is not None:
+        candidates.append(max_drive_frequency(dr) + model.omega_r)
+    return max(candidates)
+
+
+def default_dt(model: LindbladModel, drives=None, phase: float = DT_PHASE) -> float:
+    """The default step (ns): `phase` radians of the fastest interaction-picture phase."""
+    return phase / fastest_frequency(model, drives)
+
+
+def trace_distance(rho_a: np.ndarray, rho_b: np.ndarray) -> float:
+    """(1/2) ||rho_a - rho_b||_1 of two (D, D) density matrices."""
+    diff = np.asarray(rho_a) - np.asarray(rho_b)
+    diff = 0.5 * (diff + diff.conj().T)
+    return 0.5 * float(np.sum(np.abs(np.linalg.eigvalsh(diff))))
+
+
+def _chunk_size(n: int, progress: bool) -> int:
+    if not progress or n <= 1:
+        return n
+    target = max(1, math.ceil(n / 25))
+    for k in range(target, 0, -1):
+        if n % k == 0:
+            return k
+    return 1
+
+
+def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, progress, bq, br):
+    import jax.numpy as jnp
+
+    from .integrate import compiled_chunk
+
+    chunk = _chunk_size(n_obs, progress)
+    fn = compiled_chunk(model, kq, kr, steps_per_obs, chunk, dt, with_error, bq, br)
+    rho = jnp.asarray(rho0)
+    pq_j = None if pq is None else (tuple(jnp.asarray(p) for p in pq) if isinstance(pq, tuple) else jnp.asarray(pq))
+    pr_j = None if pr is None else (tuple(jnp.asarray(p) for p in pr) if isinstance(pr, tuple) else jnp.asarray(pr))
+    bar = None
+    if progress and n_obs > 1:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=n_obs * steps_per_obs * dt, unit="ns", desc="lindblad", leave=False,
+                   bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} ns [{elapsed}<{remaining}]")
+    obs_parts, err = [], 0.0
+    for c in range(n_obs // chunk):
+        n0 = jnp.asarray(c * chunk * steps_per_obs, dtype=jnp.int64)
+        rho, e, obs = fn(rho, n0, pq_j, pr_j)
+        obs_parts.append(obs)
+        err = err + e
+        if bar is not None:
+            rho.block_until_ready()
+            bar.update(chunk * steps_per_obs * dt)
+    if bar is not None:
+        bar.close()
+    obs = {k: np.concatenate([np.asarray(o[k]) for o in obs_parts], axis=1) for k in obs_parts[0]}
+    return np.asarray(rho), np.asarray(err), obs
+
+
+def simulate(
+    model: LindbladModel,
+    drives=None,
+    initial: str | Sequence | np.ndarray = "g",
+    t_stop: float = 1.0,
+    *,
+    dt: float | None = None,
+    observe_every: float | None = 1.0,
+    error_estimate: bool | str = True,
+    progress: bool = True,
+) -> SimulationResult:
+    """Integrate the lab-frame Lindblad equation from t = 0 to `t_stop` (ns).
+
+    drives: {'transmon': d_q, 'resonator': d_r} (or a pair), each a packed (n, 9) tone array
+        (rad/ns, ns; a leading axis (B, n, 9) batches parameter sets), a PiecewiseDrive, or None.
+    initial: a label ('g', 'e', 'e+0.1f', ...), an array, or a list of them (a batch).
+    dt: step (ns), rounded down so that every observation interval holds a whole number of
+        steps; default `default_dt` (0.5 rad of the fastest interaction-picture phase).
+    observe_every: spacing (ns) of the observation times (rounded to divide t_stop); None
+        observes only t = 0 and t_stop.
+    error_estimate: True (embedded 6th-order local errors summed, Frobenius norm), 'halving'
+        (reruns at dt/2 and reports the final-state trace distance), or False.
+    progress: show a tqdm bar (chunked integration) for runs with several observation times.
+    """
+    t0 = time.perf_counter()
+    if t_stop <= 0.0:
+        raise ValueError(f"t_stop must be positive, got {t_stop} ns")
+    dq, dr = _as_pair(drives)
+    kq, pq = split_drive(dq)
+    kr, pr = split_drive(dr)
+    bq = kq.kind == "packed" and np.ndim(pq) == 3
+    br = kr.kind == "packed" and np.ndim(pr) == 3
+
+    if isinstance(initial, (str, np.ndarray)) and not (isinstance(initial, np.ndarray) and initial.ndim == 3):
+        initial_list = [initial]
+    else:
+        initial_list = list(initial)
+    labels = [x if isinstance(x, str) else "array" for x in initial_list]
+    rho0 = np.stack([parse_initial(x, model) for x in initial_list])
+    batch = rho0.shape[0]
+    for flag, p in ((bq, pq), (br, pr)):
+        if flag:
+            nb = np.shape(p)[0]
+            if batch == 1 and nb > 1:
+                rho0 = np.repeat(rho0, nb, axis=0)
+                labels = labels * nb
+                batch = nb
+            elif nb != batch:
+                raise ValueError(f"batch mismatch: {batch} initial states but {nb} parameter sets")
+    rho0 = rho0.reshape(batch, model.n_q, model.n_r, model.n_q, model.n_r)
+
+    n_obs = 1 if observe_every is None else max(1, int(round(t_stop / observe_every)))
+    dt_max = default_dt(model, (dq, dr)) if dt is None else float(dt)
+    steps_per_obs = max(1, math.ceil(t_stop / n_obs / dt_max - 1e-9))
+    dt_used = t_stop / (n_obs * steps_per_obs)
+    with_err = error_estimate is True or error_estimate == "embedded"
+
+    rho_i, err, obs = _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt_used, with_err, progress, bq, br)
+    d = model.dim
+    final_i = rho_i.reshape(batch, d, d)
+    method = "embedded" if with_err else "none"
+    if error_estimate == "halving":
+        rho_h, _, _ = _run(model, kq, pq, kr, pr, rho0, n_obs, 2 * steps_per_obs, 0.5 * dt_used, False, progress, bq, br)
+        rho_h = rho_h.reshape(batch, d, d)
+        err = np.array([trace_distance(final_i[b], rho_h[b]) for b in range(batch)])
+        method = "halving"
+    elif not with_err:
+        err = None
+    final = to_lab_frame(model, final_i, t_stop)
+    reduced = np.einsum("bimjm->bij", final.reshape(batch, model.n_q, model.n_r, model.n_q, model.n_r))
+
+    # observables at t = 0 from the initial state, then after every interval
+    obs0 = _observe_numpy(model, rho0)
+    times = np.arange(n_obs + 1) * (steps_per_obs * dt_used)
+    cat = {k: np.concatenate([obs0[k][:, None], obs[k]], axis=1) for k in obs}
+    return SimulationResult(
+        times=times,
+        populations=cat["populations"],
+        photon_number=cat["photon_number"],
+        photon_distribution=cat["photon_distribution"],
+        alpha_re=np.real(cat["alpha"]),
+        alpha_im=np.imag(cat["alpha"]),
+        final_rho=final,
+        reduced_qubit_rho=reduced,
+        integration_error=None if err is None else np.broadcast_to(np.asarray(err, dtype=float), (batch,)).copy(),
+        wall_time=time.perf_counter() - t0,
+        dt=dt_used,
+        levels=model.levels,
+        labels=labels,
+        error_method=method,
+    )
+
+
+def _observe_numpy(model: LindbladModel, rho: np.ndarray) -> dict[str, np.ndarray]:
+    d = np.einsum("bimim->bim", rho).real
+    dist = d.sum(axis=1)
+    sub = np.einsum("bimin->bmn", rho)
+    sr = np.sqrt(np.arange(1, model.n_r))
+    alpha = np.sum(sr * np.diagonal(sub, offset=-1, axis1=1, axis2=2), axis=-1)
+    return {
+        "populations": d.sum(axis=2),
+        "photon_distribution": dist,
+        "photon_number": dist @ np.arange(model.n_r),
+        "alpha": alpha,
+    }

@@ -1,0 +1,83 @@
+"""Drive inputs of the solver: packed analytic tones or sampled (PiecewiseDrive) lines.
+
+A drive is given per target ('transmon', 'resonator') as
+  * a packed (n, 9) array of tones (`pulses.tones.PACKED_FIELDS`), differentiable in jax;
+  * a `pulses.reconstruction.PiecewiseDrive` (what the AWG plays from a sampled line);
+  * None (no drive).
+Both evaluate to the real lab-frame Omega(t) in rad/ns at times t in ns.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ..pulses.reconstruction import PiecewiseDrive, evaluate_drive, reconstruct_line
+from ..pulses.tones import PACKED_FIELDS, drive_from_packed
+
+__all__ = ["DriveKind", "split_drive", "drives_from_schedule", "max_drive_frequency"]
+
+
+@dataclass(frozen=True)
+class DriveKind:
+    """Static part of a drive (hashable; a piecewise drive compares by identity):
+    'none', 'packed' or 'piecewise'."""
+
+    kind: str
+    piecewise: PiecewiseDrive | None = None
+
+    def evaluate(self, t, params):
+        """Omega(t) (rad/ns) with jax.numpy, `params` the traced part of the drive."""
+        import jax.numpy as jnp
+
+        if self.kind == "none":
+            return jnp.zeros_like(t)
+        if self.kind == "packed":
+            return drive_from_packed(t, params, xp=jnp)
+        return evaluate_drive(self.piecewise, t, xp=jnp, coeff_i=params[0], coeff_q=params[1])
+
+
+def split_drive(drive: Any) -> tuple[DriveKind, Any]:
+    """(static kind, traced params) of a drive given as packed array, PiecewiseDrive or None.
+    A packed array may carry a leading parameter-set axis (B, n, 9)."""
+    if drive is None:
+        return DriveKind("none"), None
+    if isinstance(drive, PiecewiseDrive):
+        return DriveKind("piecewise", drive), (np.asarray(drive.coeff_i), np.asarray(drive.coeff_q))
+    shape = getattr(drive, "shape", None)
+    if shape is None:
+        drive = np.asarray(drive, dtype=np.float64)
+        shape = drive.shape
+    if len(shape) not in (2, 3) or shape[-1] != len(PACKED_FIELDS):
+        raise ValueError(f"a packed drive must have shape (n, {len(PACKED_FIELDS)}) or (B, n, {len(PACKED_FIELDS)}), got {tuple(shape)}")
+    if shape[-2] == 0:
+        return DriveKind("none"), None
+    return DriveKind("packed"), drive
+
+
+def max_drive_frequency(drive: Any) -> float:
+    """Largest carrier angular frequency (rad/ns) a drive can contain: the packed tones'
+    omega, or LO + half the sample-rate band of a piecewise drive."""
+    if drive is None:
+        return 0.0
+    if isinstance(drive, PiecewiseDrive):
+        staircase = not (np.any(drive.coeff_i[:, 1:]) or np.any(drive.coeff_q[:, 1:]))
+        # bandlimited rule: fine grid h = 1 / (16 f_s), IQ band |f| <= f_s / 2 = 1 / (32 h);
+        # zero-order hold: no band limit, use the hold rate's Nyquist band pi / h
+        band = np.pi / drive.h if staircase else np.pi / (16.0 * drive.h)
+        return abs(drive.lo_omega) + band
+    arr = np.asarray(drive)
+    if arr.size == 0:
+        return 0.0
+    return float(np.max(np.abs(arr[..., 6])))
+
+
+def drives_from_schedule(schedule) -> dict[str, PiecewiseDrive]:
+    """{'transmon': ..., 'resonator': ...} PiecewiseDrives of a SampledSchedule's two lines,
+    reconstructed by its documented rule (`schedule.reconstruction`)."""
+    return {
+        target: reconstruct_line(schedule.line_for(target), schedule.reconstruction)
+        for target in ("transmon", "resonator")
+    }

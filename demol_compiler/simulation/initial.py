@@ -1,0 +1,68 @@
+"""Initial states from labels: 'g', 'e', 'f', 'h' or a level number, and coherent
+combinations 'e+0.1f' = sqrt(0.9)|e> + sqrt(0.1)|f> (weights are populations; the first
+term takes the remainder), 'g+0.5e', '0.2*g+0.8*3'. The resonator starts in vacuum.
+Also accepts a transmon vector (N_q,), a full vector (D,) or a density matrix (D, D)."""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+from .operators import LindbladModel
+
+__all__ = ["LEVEL_NAMES", "parse_initial"]
+
+LEVEL_NAMES = {"g": 0, "e": 1, "f": 2, "h": 3}
+_TERM = re.compile(r"^\s*(?:(?P<w>\d*\.\d+|\d+\.\d*|\d+(?=\s*\*))\s*\*?\s*)?(?:(?P<name>[gefh])|\|?(?P<num>\d+)>?)\s*$")
+
+
+def _level(m, label: str, n_q: int) -> int:
+    level = LEVEL_NAMES[m.group("name")] if m.group("name") else int(m.group("num"))
+    if level >= n_q:
+        raise ValueError(f"initial state {label!r}: level {level} needs more than {n_q} transmon levels")
+    return level
+
+
+def parse_initial(label, model: LindbladModel) -> np.ndarray:
+    """Density matrix (D, D) complex128 of the initial state `label` (see module doc)."""
+    d = model.dim
+    if not isinstance(label, str):
+        arr = np.asarray(label, dtype=np.complex128)
+        if arr.shape == (d, d):
+            return arr
+        if arr.shape == (model.n_q,):
+            arr = np.kron(arr, np.eye(model.n_r)[0])
+        if arr.shape == (d,):
+            arr = arr / np.linalg.norm(arr)
+            return np.outer(arr, arr.conj())
+        raise ValueError(f"initial state array of shape {arr.shape} fits neither ({model.n_q},), ({d},) nor ({d}, {d})")
+    terms = label.split("+")
+    psi_q = np.zeros(model.n_q, dtype=np.complex128)
+    weights = []
+    for k, term in enumerate(terms):
+        m = _TERM.match(term)
+        if m is None:
+            raise ValueError(f"initial state {label!r}: cannot read term {term!r} (use e.g. 'e', 'e+0.1f', '0.5*g+0.5*3')")
+        level = _level(m, label, model.n_q)
+        w = m.group("w")
+        weights.append((level, None if w is None else float(w)))
+    given = sum(w for _, w in weights if w is not None)
+    free = [i for i, (_, w) in enumerate(weights) if w is None]
+    if len(free) > 1:
+        raise ValueError(f"initial state {label!r}: at most one term may omit its weight")
+    if free:
+        rest = 1.0 - given
+        if rest < -1e-12:
+            raise ValueError(f"initial state {label!r}: weights sum to {given} > 1")
+        weights[free[0]] = (weights[free[0]][0], max(rest, 0.0))
+    total = sum(w for _, w in weights)
+    if total <= 0.0:
+        raise ValueError(f"initial state {label!r}: weights sum to zero")
+    for level, w in weights:
+        psi_q[level] += np.sqrt(w / total)
+    psi_q /= np.linalg.norm(psi_q)
+    vac = np.zeros(model.n_r)
+    vac[0] = 1.0
+    psi = np.kron(psi_q, vac)
+    return np.outer(psi, psi.conj())

@@ -1,0 +1,171 @@
+"""Operators and conventions of the lab-frame Lindblad model (the one module that owns them).
+
+Units: time in ns, every angular quantity (frequencies, rates, couplings, drives) in rad/ns.
+Hamiltonian (hbar = 1, no RWA, Eqs. 1-2 of the paper):
+    H(t) = w_r a_r^dag a_r + w_q a_q^dag a_q + (delta/2) a_q^dag a_q^dag a_q a_q
+           + g (a_q + a_q^dag)(a_r + a_r^dag) + Omega_q(t)(a_q + a_q^dag) + Omega_r(t)(a_r + a_r^dag)
+with real lab-frame drives Omega (carrier included). Dissipators per mode (Eq. 3, standard
+thermal form): kappa (1 + n_th) D[a] + kappa n_th D[a^dag] + (gamma/2) D[a^dag a], n_th the
+Bose occupation at the mode's bare frequency and the bath temperature.
+Basis: |n_q, n_r>, flattened index n_q * N_r + n_r (transmon first); a density matrix is
+also viewed as rho[i, m, j, n] = <i m| rho |j n> with shape (N_q, N_r, N_q, N_r).
+Frame: the solver works in the interaction picture of the diagonal bare H0 (first line of H);
+rho_I(t) = e^{i H0 t} rho_lab(t) e^{-i H0 t}, so rho_lab[a, b] = e^{-i (E_a - E_b) t} rho_I[a, b].
+This module imports numpy only.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = [
+    "DEFAULT_LEVELS",
+    "LindbladModel",
+    "build_model",
+    "destroy",
+    "lab_operators",
+    "lab_hamiltonian_parts",
+    "collapse_operators",
+    "bare_energies",
+    "to_lab_frame",
+    "to_interaction_frame",
+]
+
+#: Default truncation (N_q transmon levels, N_r resonator levels), the paper's.
+DEFAULT_LEVELS = (5, 25)
+
+
+@dataclass(frozen=True, eq=False)
+class LindbladModel:
+    """All constants of the model in rad/ns (rates in 1/ns). Build with `build_model`."""
+
+    n_q: int
+    n_r: int
+    omega_q: float
+    delta: float
+    omega_r: float
+    g: float
+    kappa_q: float
+    gamma_q: float
+    kappa_r: float
+    gamma_r: float
+    nth_q: float
+    nth_r: float
+    name: str = ""
+
+    @property
+    def levels(self) -> tuple[int, int]:
+        return (self.n_q, self.n_r)
+
+    @property
+    def dim(self) -> int:
+        return self.n_q * self.n_r
+
+    def transmon_energies(self) -> np.ndarray:
+        """Bare transmon energies E_q(n) = w_q n + (delta/2) n (n - 1) (rad/ns)."""
+        n = np.arange(self.n_q, dtype=np.float64)
+        return self.omega_q * n + 0.5 * self.delta * n * (n - 1.0)
+
+    def transmon_transitions(self) -> np.ndarray:
+        """w_n = E_q(n) - E_q(n - 1) = w_q + delta (n - 1) for n = 1..N_q-1 (rad/ns)."""
+        n = np.arange(1, self.n_q, dtype=np.float64)
+        return self.omega_q + self.delta * (n - 1.0)
+
+    def resonator_energies(self) -> np.ndarray:
+        """Bare resonator energies w_r m (rad/ns)."""
+        return self.omega_r * np.arange(self.n_r, dtype=np.float64)
+
+    def replace(self, **changes) -> "LindbladModel":
+        """A copy with some constants changed (e.g. nth_r=0.0 or levels via n_q/n_r)."""
+        fields = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        fields.update(changes)
+        return LindbladModel(**fields)
+
+
+def build_model(device, qubit: str | None = None, levels: tuple[int, int] | None = None) -> LindbladModel:
+    """The model of `qubit` of `device` (a DeviceSpec); `qubit` defaults to the only/first
+    qubit, `levels` = (N_q, N_r) defaults to the spec's truncations."""
+    if qubit is None:
+        qubit = next(iter(device.qubits))
+    q = device.qubit(qubit)
+    nth_q, nth_r = device.thermal_occupations(qubit)
+    if levels is None:
+        levels = (q.transmon.levels, q.resonator.levels)
+    n_q, n_r = (int(levels[0]), int(levels[1]))
+    if n_q < 2 or n_r < 2:
+        raise ValueError(f"levels must be at least (2, 2), got {levels}")
+    return LindbladModel(
+        n_q=n_q,
+        n_r=n_r,
+        omega_q=q.transmon.omega,
+        delta=q.transmon.delta,
+        omega_r=q.resonator.omega,
+        g=q.g,
+        kappa_q=q.transmon.kappa,
+        gamma_q=q.transmon.gamma,
+        kappa_r=q.resonator.kappa,
+        gamma_r=q.resonator.gamma,
+        nth_q=float(nth_q),
+        nth_r=float(nth_r),
+        name=f"{device.name}:{qubit}",
+    )
+
+
+def destroy(n: int) -> np.ndarray:
+    """Annihilation operator on n Fock levels (dense float64)."""
+    return np.diag(np.sqrt(np.arange(1, n, dtype=np.float64)), 1)
+
+
+def lab_operators(model: LindbladModel) -> dict[str, np.ndarray]:
+    """Dense lab-frame operators on the full space (transmon first): a_q, a_r, n_q, n_r."""
+    iq, ir = np.eye(model.n_q), np.eye(model.n_r)
+    a_q = np.kron(destroy(model.n_q), ir)
+    a_r = np.kron(iq, destroy(model.n_r))
+    return {"a_q": a_q, "a_r": a_r, "n_q": a_q.T @ a_q, "n_r": a_r.T @ a_r}
+
+
+def lab_hamiltonian_parts(model: LindbladModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(H_drift, X_q, X_r) dense (rad/ns): H(t) = H_drift + Omega_q(t) X_q + Omega_r(t) X_r,
+    H_drift = H0 + g X_q X_r, X = a + a^dag."""
+    ops = lab_operators(model)
+    x_q = ops["a_q"] + ops["a_q"].T
+    x_r = ops["a_r"] + ops["a_r"].T
+    h0 = np.diag(bare_energies(model))
+    return h0 + model.g * (x_q @ x_r), x_q, x_r
+
+
+def collapse_operators(model: LindbladModel) -> list[np.ndarray]:
+    """Lab-frame collapse operators sqrt(rate) L (dense), in the order of Eq. (3)."""
+    ops = lab_operators(model)
+    out = []
+    for mode in ("q", "r"):
+        a = ops[f"a_{mode}"]
+        kappa = getattr(model, f"kappa_{mode}")
+        gamma = getattr(model, f"gamma_{mode}")
+        nth = getattr(model, f"nth_{mode}")
+        out.append(np.sqrt(kappa * (1.0 + nth)) * a)
+        out.append(np.sqrt(0.5 * gamma) * ops[f"n_{mode}"])
+        out.append(np.sqrt(kappa * nth) * a.T)
+    return [c for c in out if np.any(c)]
+
+
+def bare_energies(model: LindbladModel) -> np.ndarray:
+    """Diagonal of H0 in the flattened basis, E_q(n_q) + w_r n_r (rad/ns)."""
+    return (model.transmon_energies()[:, None] + model.resonator_energies()[None, :]).reshape(-1)
+
+
+def _frame_phase(model: LindbladModel, t, xp):
+    e = xp.asarray(bare_energies(model))
+    return xp.exp(-1j * (e[:, None] - e[None, :]) * t)
+
+
+def to_lab_frame(model: LindbladModel, rho_i, t, xp=np):
+    """rho_lab = e^{-i H0 t} rho_I e^{i H0 t} for (..., D, D) arrays at time t (ns)."""
+    return rho_i * _frame_phase(model, t, xp)
+
+
+def to_interaction_frame(model: LindbladModel, rho_lab, t, xp=np):
+    """Inverse of `to_lab_frame`."""
+    return rho_lab * xp.conj(_frame_phase(model, t, xp))
