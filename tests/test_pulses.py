@@ -160,3 +160,13 @@ def test_granularity_that_cannot_be_met():
 def test_min_length_pads():
     lines = {"a": LINE.model_copy(update={"min_length": 16000})}
     assert common_duration(900.0, lines, 5000.0) == pytest.approx(2000.0)
+
+
+def test_shifted_drive_plays_the_same_waveform():
+    from demol_compiler.pulses.reconstruction import shift_drive
+
+    line = sample_line(_schedule(_tone(freq=8.9)), "xy", LINE, 80.0)
+    d = reconstruct_line(line)
+    s = shift_drive(d, 23.4)
+    t = np.linspace(0.0, 50.0, 2001)
+    assert np.max(np.abs(evaluate_drive(s, t) - evaluate_drive(d, t + 23.4))) < 1e-10  # rad/ns, amplitude 3

@@ -24,7 +24,7 @@ from ..conventions import TWO_PI
 from ..model.schedule import SampledLine
 from .sampling import apply_mixer
 
-__all__ = ["RULES", "UPSAMPLE", "PAD", "PiecewiseDrive", "reconstruct_line", "evaluate_drive"]
+__all__ = ["RULES", "UPSAMPLE", "PAD", "PiecewiseDrive", "reconstruct_line", "evaluate_drive", "shift_drive"]
 
 RULES = ("bandlimited", "zoh")
 UPSAMPLE = 16
@@ -110,3 +110,15 @@ def evaluate_drive(drive: PiecewiseDrive, t, xp: ModuleType = np, coeff_i=None, 
     arg = drive.lo_omega * t
     value = drive.scale * (i_t * xp.cos(arg) - q_t * xp.sin(arg))
     return xp.where(inside, value, 0.0)
+
+
+def shift_drive(drive: PiecewiseDrive, t_shift: float) -> PiecewiseDrive:
+    """The same played drive on a clock that starts at t_shift (ns): the result at time t'
+    equals `drive` at t' + t_shift. Exact: the grid moves and I + iQ is rotated by
+    e^{i w_LO t_shift} so the LO phase stays continuous. Lets a stage be simulated alone
+    from t' = 0 (the drift Hamiltonian is time-independent)."""
+    rot = np.exp(1j * drive.lo_omega * t_shift)
+    ci, cq = drive.coeff_i, drive.coeff_q
+    new_i = rot.real * ci - rot.imag * cq
+    new_q = rot.imag * ci + rot.real * cq
+    return PiecewiseDrive(drive.t_start - t_shift, drive.h, new_i, new_q, drive.lo_omega, drive.scale)
