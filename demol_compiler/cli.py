@@ -7,6 +7,8 @@ from __future__ import annotations
 import argparse
 import sys
 
+import numpy as np
+
 from . import __version__
 from .errors import DemolError
 
@@ -82,6 +84,82 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
+def _levels(text: str | None) -> tuple[int, int] | None:
+    if text is None:
+        return None
+    try:
+        nq, nr = (int(x) for x in text.split(","))
+    except ValueError:
+        raise DemolError(f"--levels expects N_Q,N_R (e.g. 5,25), got {text!r}") from None
+    if nq < 3 or nr < 2:
+        raise DemolError(f"--levels {text}: need at least 3 transmon and 2 resonator levels")
+    return nq, nr
+
+
+def _initial(items: list[str]) -> list[str]:
+    out = [x.strip() for item in items for x in item.split(",") if x.strip()]
+    return out or ["g"]
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from .model.atomic import write_json
+    from .schedule import load_schedule
+    from .verification.verify import simulate_schedule
+
+    schedule = load_schedule(args.file)
+    error = {"embedded": True, "halving": "halving", "none": False}[args.error]
+    try:
+        result = simulate_schedule(
+            schedule, _initial(args.initial), levels=_levels(args.levels), t_start=args.t_start, t_stop=args.t_stop,
+            observe_every=args.observe_every, progress=not args.quiet, error_estimate=error,
+        )
+    except ValueError as exc:  # bad window, bad initial-state label
+        raise DemolError(str(exc)) from None
+    data = result.to_dict(include_final_rho=args.final_rho)
+    data.update({"schedule": str(args.file), "t_start_ns": args.t_start, "model": "lab frame, no RWA, drives from the sampled I/Q"})
+    write_json(args.out, data, "simulation result")
+    pg = ", ".join(f"{lab}: P_g={result.populations[k, -1, 0]:.5f}" for k, lab in enumerate(result.labels))
+    err = "" if result.integration_error is None else f", integration error <= {float(np.max(result.integration_error)):.2e}"
+    print(f"wrote {args.out}: {result.times[-1]:.1f} ns at {result.levels[0]}x{result.levels[1]} in {result.wall_time:.1f} s ({pg}{err})")
+    return 0
+
+
+def _cmd_readout(args: argparse.Namespace) -> int:
+    from .model.atomic import write_json
+    from .readout import plot_readout, run_readout
+    from .schedule import load_schedule
+
+    schedule = load_schedule(args.file)
+    result = run_readout(schedule, shots=args.shots, eta=args.eta, seed=args.seed, scheme=args.scheme,
+                         levels=_levels(args.levels), progress=not args.quiet)
+    data = result.to_dict()
+    write_json(args.out, data, "readout result")
+    if args.plot:
+        plot_readout(result, args.plot)
+    print(f"wrote {args.out}: SNR {data['snr']:.3f}, F_r {data['fidelity']:.5f}, assignment {data['assignment_fidelity']:.5f} ({data['shots']} shots, eta {data['eta']})")
+    return 0
+
+
+def _cmd_verify(args: argparse.Namespace) -> int:
+    from .model.atomic import write_json
+    from .model.device import load_device
+    from .schedule import load_schedule
+    from .verification.verify import verify_schedule
+
+    schedule = load_schedule(args.file)
+    if args.device:
+        import dataclasses
+
+        schedule = dataclasses.replace(schedule, device=load_device(args.device))
+    run = verify_schedule(schedule, levels=_levels(args.levels), shots=args.shots, eta=args.eta, seed=args.seed,
+                          fast=args.fast, progress=not args.quiet, plots_dir=args.plots)
+    write_json(args.out, run.report, "verification report")
+    r = run.report
+    fid = ", ".join(f"{k}: {v:.4f}" for k, v in r["reset_fidelity"].items())
+    print(f"wrote {args.out}: {r['duration_ns']:.0f} ns, reset fidelity {fid}" + (" [fast mode]" if args.fast else ""))
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="demol", description="Compile transmon demolition measurements into AWG-ready schedules.")
     parser.add_argument("--version", action="version", version=f"demol-compiler {__version__}")
@@ -107,6 +185,44 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("show", help="summarise a schedule file")
     p.add_argument("file")
     p.set_defaults(func=_cmd_show)
+
+    p = sub.add_parser("simulate", help="lab-frame Lindblad simulation of the played schedule")
+    p.add_argument("file")
+    p.add_argument("--initial", action="append", default=[], help="initial transmon state(s): g, e, f, e+0.1f (repeat or comma-separate)")
+    p.add_argument("--levels", default=None, help="truncation N_Q,N_R (default: the spec's, 5,25 for paper)")
+    p.add_argument("--t-start", type=float, default=0.0, metavar="NS")
+    p.add_argument("--t-stop", type=float, default=None, metavar="NS", help="default: end of the schedule")
+    p.add_argument("--observe-every", type=float, default=1.0, metavar="NS")
+    p.add_argument("--error", choices=("embedded", "halving", "none"), default="embedded", help="integration-error estimate")
+    p.add_argument("--final-rho", action="store_true", help="include the full final density matrix")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=_cmd_simulate)
+
+    p = sub.add_parser("readout", help="single-shot SME readout check of Stage I")
+    p.add_argument("file")
+    p.add_argument("--shots", type=int, default=600)
+    p.add_argument("--eta", type=float, default=1.0, help="measurement efficiency")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--scheme", choices=("heterodyne", "homodyne"), default="heterodyne")
+    p.add_argument("--levels", default=None)
+    p.add_argument("--plot", default=None, metavar="PNG")
+    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=_cmd_readout)
+
+    p = sub.add_parser("verify", help="check a schedule end to end: fidelities, readout, figures")
+    p.add_argument("file")
+    p.add_argument("--device", default=None, help="simulate on this device spec instead of the one in the file")
+    p.add_argument("--levels", default=None)
+    p.add_argument("--shots", type=int, default=600)
+    p.add_argument("--eta", type=float, default=1.0)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--fast", action="store_true", help="reduced truncation for a quick look (labelled in the report)")
+    p.add_argument("--plots", default=None, metavar="DIR", help="write PNG figures and report.html here")
+    p.add_argument("--quiet", action="store_true")
+    p.add_argument("--out", required=True)
+    p.set_defaults(func=_cmd_verify)
     return parser
 
 

@@ -1,0 +1,135 @@
+"""Figures of a verification report (matplotlib, Agg backend, PNG files).
+
+Every function takes plain arrays or IR objects and writes one PNG; none runs a simulation."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from ..model.schedule import SampledSchedule  # noqa: E402
+from ..physics.spectrum import Transitions  # noqa: E402
+from ..pulses.envelopes import flat_top_erf, flat_top_erf_derivative  # noqa: E402
+from ..pulses.reconstruction import evaluate_drive, reconstruct_line  # noqa: E402
+
+__all__ = [
+    "plot_envelopes",
+    "plot_spectrum",
+    "plot_iq_trajectories",
+    "plot_populations",
+    "plot_photon_distributions",
+]
+
+_LEVELS = "gefhijk"
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_envelopes(schedule: SampledSchedule, path: Path) -> Path:
+    """Envelope E (dashed) and DRAG quadrature drag*E' (solid) of every tone, one panel per
+    stage and line (the paper's Figs. 3c, 5b-c, 6b-c)."""
+    blocks = [b for b in schedule.timed.blocks if b.pulses]
+    lines = [line.name for line in schedule.lines]
+    fig, axes = plt.subplots(len(blocks), len(lines), figsize=(5.0 * len(lines), 2.6 * len(blocks)), squeeze=False)
+    for r, block in enumerate(blocks):
+        tau = np.linspace(0.0, block.duration, 1000)
+        for c, line in enumerate(lines):
+            ax = axes[r, c]
+            for k, p in enumerate([p for p in block.pulses if p.line == line]):
+                e = p.envelope
+                colour = f"C{k}"
+                ax.plot(block.start + tau, flat_top_erf(tau, e.amplitude, e.t0, e.t1, e.t_rise), "--", color=colour,
+                        label=f"{p.label} E ({p.frequency:.4f} GHz)")
+                ax.plot(block.start + tau, p.drag * flat_top_erf_derivative(tau, e.amplitude, e.t0, e.t1, e.t_rise),
+                        "-", color=colour, label=f"{p.label} DRAG")
+            ax.set_title(f"{block.name} - {line}", fontsize=9)
+            ax.set_xlabel("t (ns)")
+            ax.set_ylabel("rad/ns")
+            if ax.lines:
+                ax.legend(fontsize=7)
+    return _save(fig, path)
+
+
+def plot_spectrum(schedule: SampledSchedule, transitions: Transitions, path: Path, sample_rate: float = 64.0) -> Path:
+    """|FFT| of each line's played drive over the whole schedule, with the dressed
+    transition frequencies marked (the paper's Fig. 7)."""
+    fig, ax = plt.subplots(figsize=(10, 4))
+    for k, line in enumerate(schedule.lines):
+        drive = reconstruct_line(line, schedule.reconstruction)
+        t = np.arange(0.0, line.duration, 1.0 / sample_rate)
+        omega = evaluate_drive(drive, t)
+        spectrum = np.abs(np.fft.rfft(omega)) / len(t)
+        f = np.fft.rfftfreq(len(t), 1.0 / sample_rate)
+        ax.semilogy(f, spectrum + 1e-12, color=f"C{k}", lw=0.8, label=f"{line.name} ({line.target})")
+    marks = {
+        "ge": transitions.ge, "ef": transitions.ef, "f0-g1 (swap)": transitions.f0_g1,
+        "f1-g2 (leak)": transitions.f1_g2, "r|g": transitions.resonator_g,
+    }
+    for k, (name, f0) in enumerate(marks.items()):
+        ax.axvline(f0, color="0.4", ls=":", lw=0.8)
+        ax.text(f0, 1.0, f" {name}", rotation=90, va="top", fontsize=7, transform=ax.get_xaxis_transform())
+    ax.set_xlim(4.5, 11.0)
+    ax.set_xlabel("frequency (GHz)")
+    ax.set_ylabel("|FFT of Omega(t)| (rad/ns)")
+    ax.legend(fontsize=8)
+    return _save(fig, path)
+
+
+def plot_iq_trajectories(times, alpha_g, alpha_e, t_max: float, path: Path) -> Path:
+    """Pointer-state trajectories alpha_g(t), alpha_e(t) (frame rotating at the bare resonator
+    frequency), coloured by time, max separation marked (Fig. 3a), and d(t) (Fig. 3d)."""
+    fig, (ax, bx) = plt.subplots(1, 2, figsize=(10, 4.2))
+    for alpha, cmap, name in ((alpha_g, "Blues", "g"), (alpha_e, "Reds", "e")):
+        ax.scatter(alpha.real, alpha.imag, c=times, cmap=cmap, s=6, label=name)
+        k = int(np.argmin(np.abs(times - t_max)))
+        ax.plot(alpha.real[k], alpha.imag[k], "ko", mfc="none", ms=9)
+    ax.plot([0], [0], "k+")
+    ax.set_xlabel("I = Re<a_r>")
+    ax.set_ylabel("Q = Im<a_r>")
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.legend()
+    bx.plot(times, np.abs(alpha_g - alpha_e))
+    bx.axvline(t_max, color="k", ls=":")
+    bx.set_xlabel("t (ns)")
+    bx.set_ylabel("d(t) = |alpha_g - alpha_e|")
+    return _save(fig, path)
+
+
+def plot_populations(times, populations: dict[str, np.ndarray], boundaries: list[tuple[str, float]], path: Path) -> Path:
+    """Transmon populations (resonator traced out) for each initial state (Fig. 8)."""
+    fig, axes = plt.subplots(1, len(populations), figsize=(5 * len(populations), 3.6), squeeze=False)
+    for ax, (label, pops) in zip(axes[0], populations.items()):
+        for level in range(min(pops.shape[1], 4)):
+            ax.plot(times, pops[:, level], label=f"|{_LEVELS[level]}>")
+        for name, t in boundaries:
+            ax.axvline(t, color="0.6", lw=0.6)
+        ax.set_title(f"initial {label}: P_g(T) = {pops[-1, 0]:.4f}", fontsize=9)
+        ax.set_xlabel("t (ns)")
+        ax.set_ylim(-0.02, 1.02)
+        ax.legend(fontsize=7)
+    return _save(fig, path)
+
+
+def plot_photon_distributions(distributions: dict[str, np.ndarray], path: Path) -> Path:
+    """Resonator photon-number distributions (Fig. 3b), e.g. at max separation and at the
+    end of Stage I for qubit g and e."""
+    fig, ax = plt.subplots(figsize=(7, 3.8))
+    width = 0.8 / max(len(distributions), 1)
+    for k, (name, dist) in enumerate(distributions.items()):
+        n = np.arange(len(dist))
+        ax.bar(n + k * width, dist, width=width, label=name)
+    ax.set_xlabel("photon number n")
+    ax.set_ylabel("P(n)")
+    ax.set_xlim(-0.5, 15.5)
+    ax.legend(fontsize=8)
+    return _save(fig, path)

@@ -1,0 +1,182 @@
+"""`verify_schedule`: check a sampled schedule end to end on the lab-frame model.
+
+What is simulated is what the AWG plays: the drives are rebuilt from the schedule's I/Q
+samples by its reconstruction rule (`simulation.drives_from_schedule`). Runs:
+  full protocol   from g, e, e+0.1f over the whole schedule (same call as `demol simulate`)
+  Stage I alone   from g, e over the readout_reset block: resonator-reset fidelities
+                  F(rho, |s,0>) = sqrt(<s,0|rho|s,0>) (the paper's root fidelity), pointer
+                  states alpha(t) and their max separation
+  Stage II alone  from |f> with residual photons (populations 0.80, 0.15, 0.05 of |f,0..2>,
+                  coherent): fidelity P_g + P_e at the end of the block (paper's C_II)
+  Stage III alone from |g,0> and |e,0>: P_g at the end of the block
+  SME readout     of Stage I (`demol_compiler.readout.run_readout`)
+Stage-alone runs use the schedule's own drives on a clock shifted to the block start
+(`pulses.reconstruction.shift_drive`, exact).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from ..model.schedule import SampledSchedule
+from ..pulses.reconstruction import shift_drive
+
+__all__ = ["FULL_INITIAL", "RESIDUAL_PHOTONS", "FAST_LEVELS", "VerifyRun", "verify_schedule", "simulate_schedule"]
+
+FULL_INITIAL = ("g", "e", "e+0.1f")
+RESIDUAL_PHOTONS = (0.80, 0.15, 0.05)
+FAST_LEVELS = (4, 12)
+OBSERVE_EVERY = 1.0  # ns, also the default of `demol simulate`
+STAGE_I_OBSERVE = 0.25  # ns
+
+
+@dataclass
+class VerifyRun:
+    """The report (JSON-able dict) and the raw results the figures need."""
+
+    report: dict
+    full: object = None
+    stage1: object = None
+    readout: object = None
+    figures: dict[str, Path] = field(default_factory=dict)
+
+
+def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_start: float = 0.0, t_stop=None,
+                      observe_every: float | None = OBSERVE_EVERY, progress: bool = True, error_estimate=True):
+    """Simulate the played schedule from `initial` over [t_start, t_stop] (ns, default the
+    whole schedule); the result's times are measured from t_start. Used by `demol simulate`."""
+    from ..simulation import build_model, drives_from_schedule, simulate
+
+    model = build_model(schedule.device, schedule.timed.qubit, levels)
+    drives = drives_from_schedule(schedule)
+    if t_start:
+        drives = {k: shift_drive(v, t_start) for k, v in drives.items()}
+    stop = schedule.duration if t_stop is None else t_stop
+    if not 0.0 <= t_start < stop <= schedule.duration + 1e-9:
+        raise ValueError(f"simulation window [{t_start}, {stop}] ns is outside the schedule [0, {schedule.duration}] ns")
+    return simulate(model, drives, list(initial), stop - t_start, observe_every=observe_every,
+                    error_estimate=error_estimate, progress=progress)
+
+
+def _block(schedule: SampledSchedule, name: str):
+    for block in schedule.timed.blocks:
+        if block.name == name:
+            return block
+    return None
+
+
+def _residual_photon_state(model) -> np.ndarray:
+    psi = np.zeros(model.dim, dtype=np.complex128)
+    for n, p in enumerate(RESIDUAL_PHOTONS):
+        psi[2 * model.n_r + n] = math.sqrt(p)
+    return np.outer(psi, psi.conj())
+
+
+def _passive_time(schedule: SampledSchedule, residual: float) -> float:
+    """Time (ns) for |e> to decay passively to excitation `residual` (two-level, thermal)."""
+    q = schedule.device.qubit(schedule.timed.qubit)
+    nth, _ = schedule.device.thermal_occupations(schedule.timed.qubit)
+    rate = q.transmon.kappa * (1.0 + 2.0 * nth)
+    floor = nth / (1.0 + 2.0 * nth)
+    if residual <= floor:
+        return math.inf
+    return math.log((1.0 - floor) / (residual - floor)) / rate
+
+
+def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600, eta: float = 1.0, seed: int = 0,
+                    fast: bool = False, progress: bool = True, plots_dir: Path | None = None) -> VerifyRun:
+    """Run every check of `demol verify` and return the report (see module docstring)."""
+    from ..readout import run_readout
+    from ..simulation import build_model
+
+    wall = time.perf_counter()
+    if fast and levels is None:
+        levels = FAST_LEVELS
+    q = schedule.device.qubit(schedule.timed.qubit)
+    levels = tuple(levels or (q.transmon.levels, q.resonator.levels))
+    model = build_model(schedule.device, schedule.timed.qubit, levels)
+    errors: list[float] = []
+
+    def track(result):
+        if result.integration_error is not None:
+            errors.extend(float(x) for x in np.atleast_1d(result.integration_error))
+        return result
+
+    full = track(simulate_schedule(schedule, FULL_INITIAL, levels=levels, progress=progress))
+    reset = {label: float(full.populations[k, -1, 0]) for k, label in enumerate(FULL_INITIAL)}
+    stages: dict[str, dict] = {}
+
+    stage1 = None
+    b1 = _block(schedule, "readout_reset")
+    if b1 is not None:
+        stage1 = track(simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b1.start, t_stop=b1.stop,
+                                         observe_every=STAGE_I_OBSERVE, progress=progress))
+        rho = stage1.final_rho
+        idx = {"g": 0, "e": model.n_r}
+        alpha = stage1.alpha_re + 1j * stage1.alpha_im
+        separation = np.abs(alpha[0] - alpha[1])
+        stages["readout_reset"] = {
+            "resonator_reset_fidelity": {s: float(math.sqrt(max(rho[k, idx[s], idx[s]].real, 0.0))) for k, s in enumerate(("g", "e"))},
+            "max_iq_separation": float(separation.max()),
+            "t_max_separation_ns": float(stage1.times[int(separation.argmax())]),
+            "final_photon_number": {s: float(stage1.photon_number[k, -1]) for k, s in enumerate(("g", "e"))},
+        }
+    b2 = _block(schedule, "leakage_removal")
+    if b2 is not None:
+        s2 = track(simulate_schedule(schedule, [_residual_photon_state(model)], levels=levels, t_start=b2.start,
+                                     t_stop=b2.stop, observe_every=None, progress=progress))
+        pops = s2.populations[0, -1]
+        stages["leakage_removal"] = {"fidelity": float(pops[0] + pops[1]), "initial_photon_populations": list(RESIDUAL_PHOTONS)}
+    b3 = _block(schedule, "qubit_reset")
+    if b3 is not None:
+        s3 = track(simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b3.start, t_stop=b3.stop,
+                                     observe_every=None, progress=progress))
+        stages["qubit_reset"] = {s: float(s3.populations[k, -1, 0]) for k, s in enumerate(("g", "e"))}
+
+    readout = None
+    readout_report = None
+    if b1 is not None and shots > 0:
+        readout = run_readout(schedule, shots=shots, eta=eta, seed=seed, levels=levels, progress=progress)
+        r = readout.to_dict()
+        readout_report = {k: r[k] for k in ("snr", "fidelity", "assignment_fidelity", "shots", "eta")}
+        readout_report.update({k: r[k] for k in r if k not in readout_report and k in ("seed", "scheme", "threshold", "wall_time")})
+
+    residual_e = 1.0 - reset["e"]
+    passive = _passive_time(schedule, residual_e)
+    report = {
+        "duration_ns": float(schedule.duration),
+        "reset_fidelity": reset,
+        "stages": stages,
+        "readout": readout_report,
+        "levels": list(levels),
+        "integration_error": max(errors) if errors else None,
+        "speedup_vs_passive": None if math.isinf(passive) else float(passive / schedule.duration),
+        "passive_decay_time_ns": None if math.isinf(passive) else float(passive),
+        "mode": "fast (reduced truncation: a quick look, not the reported fidelity)" if fast else "full",
+        "fast": bool(fast),
+        "model": "lab frame, no RWA, drives rebuilt from the sampled I/Q by the schedule's reconstruction rule",
+        "reconstruction": schedule.reconstruction,
+        "device": schedule.device.name,
+        "device_spec_hash": schedule.provenance.device_spec_hash,
+        "definitions": {
+            "reset_fidelity": "<g|Tr_R rho(T)|g> at the end of the schedule",
+            "resonator_reset_fidelity": "sqrt(<s,0|rho|s,0>) at the end of readout_reset (root fidelity to |s,0>)",
+            "max_iq_separation": "max_t |alpha_g(t) - alpha_e(t)|, alpha = Tr(rho a_r)",
+            "leakage_removal.fidelity": "P_g + P_e after leakage_removal from coherent |f>(sqrt .80|0>+sqrt .15|1>+sqrt .05|2>)",
+            "qubit_reset": "P_g after qubit_reset from |g,0> and |e,0>",
+            "integration_error": "largest per-run error estimate of the integrator (see docs/simulator.md)",
+            "speedup_vs_passive": "time for |e> to decay passively (kappa_q, thermal) to the protocol's residual excitation from e, over the schedule duration",
+        },
+    }
+    run = VerifyRun(report=report, full=full, stage1=stage1, readout=readout)
+    if plots_dir is not None:
+        from .figures import write_figures
+
+        run.figures = write_figures(schedule, run, Path(plots_dir))
+    report["wall_time_s"] = time.perf_counter() - wall
+    return run
