@@ -57,8 +57,8 @@ def parse_initial(label, model: LindbladModel) -> np.ndarray:
             raise ValueError(f"initial state {label!r}: weights sum to {given} > 1")
         weights[free[0]] = (weights[free[0]][0], max(rest, 0.0))
     total = sum(w for _, w in weights)
-    if total <= 0.0:
-        raise ValueError(f"initial state {label!r}: weights sum to zero")
+    if abs(total - 1.0) > 1e-9:
+        raise ValueError(f"initial state {label!r}: weights (populations) sum to {total}, not 1")
     for level, w in weights:
         psi_q[level] += np.sqrt(w / total)
     psi_q /= np.linalg.norm(psi_q)

@@ -102,17 +102,18 @@ def make_rhs(model: LindbladModel):
     def rhs(t, rho, omega_q, omega_r):
         m = -1j * h_act(t, rho, omega_q, omega_r)
         out = m + jnp.conj(jnp.transpose(m, (2, 3, 0, 1))) + diag * rho
+        # jumps added in place on the shifted sub-blocks (cheaper than padded full arrays)
         if kq_dn or kq_up:
             # a_q(t) rho a_q(t)^dag: phase e^{-i (w_{i+1} - w_{j+1}) t} = e^{-i delta (i - j) t}
             phase = BARRIER(jnp.exp(-1j * delta * dq * t) * sqq)
             if kq_dn:
-                out = out + jnp.pad(kq_dn * phase * rho[1:, :, 1:, :], widths_dn_q)
+                out = out.at[:-1, :, :-1, :].add((kq_dn * phase) * rho[1:, :, 1:, :])
             if kq_up:
-                out = out + jnp.pad(kq_up * jnp.conj(phase) * rho[:-1, :, :-1, :], widths_up_q)
+                out = out.at[1:, :, 1:, :].add((kq_up * jnp.conj(phase)) * rho[:-1, :, :-1, :])
         if kr_dn:
-            out = out + jnp.pad(kr_dn * srr * rho[:, 1:, :, 1:], widths_dn_r)
+            out = out.at[:, :-1, :, :-1].add((kr_dn * srr) * rho[:, 1:, :, 1:])
         if kr_up:
-            out = out + jnp.pad(kr_up * srr * rho[:, :-1, :, :-1], widths_up_r)
+            out = out.at[:, 1:, :, 1:].add((kr_up * srr) * rho[:, :-1, :, :-1])
         return out
 
     return rhs
