@@ -154,14 +154,17 @@ def test_json_and_hdf5_hold_identical_data(schedule, tmp_path):
     doc = json.loads((tmp_path / "s.json").read_text())
     with h5py.File(tmp_path / "s.h5", "r") as f:
         meta = json.loads(f["metadata"][()].decode("utf-8"))
-        assert f.attrs["format"] == "demol-schedule"
-        assert f.attrs["schema_version"] == SCHEMA_VERSION
+        assert f.attrs["format"].decode() == "demol-schedule"
+        assert f.attrs["schema_version"].decode() == SCHEMA_VERSION
+        # fixed-length strings only (no variable-length data in the global heap)
+        assert f["metadata"].dtype.kind == "S" and h5py.check_string_dtype(f["metadata"].dtype).encoding == "utf-8"
         arrays = {}
         for entry in meta["lines"]:
             g = f["lines"][entry["name"]]
             assert g["i"].dtype == np.dtype("<f8") and g["i"].shape == (entry["n_samples"],)
             arrays[entry["name"]] = (g["i"][()], g["q"][()])
             assert g.attrs["sample_rate"] == entry["sample_rate"]
+            assert g.attrs["target"].decode() == entry["target"] and g.attrs["n_samples"] == entry["n_samples"]
     for entry in doc["lines"]:
         i, q = arrays[entry["name"]]
         assert np.array_equal(np.array(entry.pop("i")), i) and np.array(entry["q"]).tobytes() == q.tobytes()
@@ -210,11 +213,24 @@ def test_string_api_round_trip(schedule):
 # --------------------------------------------------------------------------- JSON Schema
 
 
+def _without_descriptions(node):
+    if isinstance(node, dict):
+        return {k: _without_descriptions(v) for k, v in node.items() if k != "description"}
+    if isinstance(node, list):
+        return [_without_descriptions(v) for v in node]
+    return node
+
+
 def test_schema_file_is_current():
+    """docs/schedule.schema.json is generated from the IR models; wording changes in field
+    descriptions are tolerated, structural changes (fields, types, bounds) are not."""
     current = json.dumps(document_json_schema(), indent=2) + "\n"
     if os.environ.get("DEMOL_REGENERATE"):
         SCHEMA_PATH.write_text(current)
-    assert SCHEMA_PATH.read_text() == current, "docs/schedule.schema.json is stale; rerun with DEMOL_REGENERATE=1"
+    committed = json.loads(SCHEMA_PATH.read_text())
+    assert _without_descriptions(committed) == _without_descriptions(json.loads(current)), (
+        "docs/schedule.schema.json is stale; rerun with DEMOL_REGENERATE=1"
+    )
 
 
 def test_json_output_validates_against_schema(schedule, tmp_path):

@@ -443,17 +443,44 @@ def _write_hdf5(schedule: SampledSchedule, path: str) -> None:
     h5py = _import_h5py(path)
     meta_text = json.dumps(_metadata(schedule), indent=2, allow_nan=False, ensure_ascii=False)
     with h5py.File(path, "w") as f:
-        f.attrs["format"] = FORMAT_NAME
-        f.attrs["schema_version"] = schedule.schema_version
-        f.create_dataset("metadata", data=meta_text, dtype=h5py.string_dtype("utf-8"))
+        # Fixed-length strings only: no variable-length data, hence no global heap, which
+        # keeps every string inline (and avoids HDF5's heap parser on damaged files).
+        _put_attr(h5py, f.attrs, "format", FORMAT_NAME)
+        _put_attr(h5py, f.attrs, "schema_version", schedule.schema_version)
+        meta_bytes = meta_text.encode("utf-8")
+        f.create_dataset(
+            "metadata", data=np.array(meta_bytes, dtype=h5py.string_dtype("utf-8", len(meta_bytes)))
+        )
         lines = f.create_group("lines")
         for line in schedule.lines:
             group = lines.create_group(line.name)
             meta = _line_meta(line)
             for key in _HDF5_LINE_ATTRS:
-                group.attrs[key] = meta[key]
+                value = meta[key]
+                if isinstance(value, str):
+                    _put_attr(h5py, group.attrs, key, value)
+                else:
+                    group.attrs[key] = value
             group.create_dataset("i", data=np.ascontiguousarray(line.i, dtype="<f8"))
             group.create_dataset("q", data=np.ascontiguousarray(line.q, dtype="<f8"))
+
+
+def _put_attr(h5py, attrs, key: str, value: str) -> None:
+    data = value.encode("utf-8")
+    attrs.create(key, np.array(data, dtype=h5py.string_dtype("utf-8", max(len(data), 1))))
+
+
+def _attr_text(value: Any) -> Any:
+    if isinstance(value, (bytes, np.bytes_)):
+        return bytes(value).decode("utf-8", "replace")
+    return value.item() if isinstance(value, np.generic) else value
+
+
+def _check_size(ds, limit: int, what: str, path: str) -> None:
+    """Refuse a dataset whose declared size cannot fit the file (damaged header)."""
+    declared = int(np.prod(ds.shape, dtype=np.int64)) * int(ds.dtype.itemsize) if ds.shape else int(ds.dtype.itemsize)
+    if declared > limit or ds.id.get_storage_size() > limit:
+        raise _fail(path, f"{what}: declared size {declared} bytes exceeds the file size: truncated or corrupt")
 
 
 def _read_hdf5(path: str) -> SampledSchedule:
@@ -470,7 +497,11 @@ def _read_hdf5(path: str) -> SampledSchedule:
                     raise _fail(path, "HDF5 file has no /metadata string dataset (not a demol schedule)")
                 if meta_obj.shape != () or meta_obj.dtype.kind not in ("O", "S", "U"):
                     raise _fail(path, f"/metadata must be a scalar string (got shape {meta_obj.shape}, dtype {meta_obj.dtype})")
+                limit = os.path.getsize(path)
+                _check_size(meta_obj, limit, "/metadata", path)
                 raw = meta_obj[()]
+                if isinstance(raw, np.bytes_):
+                    raw = bytes(raw)
                 if isinstance(raw, bytes):
                     try:
                         raw = raw.decode("utf-8")
@@ -482,8 +513,7 @@ def _read_hdf5(path: str) -> SampledSchedule:
                 _check_header(meta, path)
                 for key in ("format", "schema_version"):
                     if key in f.attrs:
-                        value = f.attrs[key]
-                        value = value.decode("utf-8", "replace") if isinstance(value, bytes) else value
+                        value = _attr_text(f.attrs[key])
                         if value != meta[key]:
                             raise _fail(path, f"root attribute {key} {value!r} differs from /metadata ({meta[key]!r})")
                 raw_lines = meta.get("lines")
@@ -494,7 +524,7 @@ def _read_hdf5(path: str) -> SampledSchedule:
                         name = entry.get("name") if isinstance(entry, dict) else None
                         if not isinstance(name, str) or not name or "/" in name or name in (".", ".."):
                             continue  # the document validation names the bad field
-                        arrays[name] = _read_line_arrays(h5py, group, name, entry, path)
+                        arrays[name] = _read_line_arrays(h5py, group, name, entry, path, limit)
             except ScheduleFileError:
                 raise
             except Exception as exc:  # anything h5py raises on a damaged file
@@ -506,7 +536,7 @@ def _read_hdf5(path: str) -> SampledSchedule:
     return _build(meta, arrays, path)
 
 
-def _read_line_arrays(h5py, group, name: str, entry: dict, path: str) -> tuple[np.ndarray, np.ndarray]:
+def _read_line_arrays(h5py, group, name: str, entry: dict, path: str, limit: int) -> tuple[np.ndarray, np.ndarray]:
     if not isinstance(group, h5py.Group) or not isinstance(group.get(name), h5py.Group):
         raise _fail(path, f"line {name}: HDF5 group /lines/{name} missing")
     line_group = group[name]
@@ -519,12 +549,11 @@ def _read_line_arrays(h5py, group, name: str, entry: dict, path: str) -> tuple[n
             raise _fail(path, f"line {name}: /lines/{name}/{which} must be float64 (got {ds.dtype})")
         if len(ds.shape) != 1:
             raise _fail(path, f"line {name}: /lines/{name}/{which} must be one-dimensional (got shape {ds.shape})")
+        _check_size(ds, limit, f"line {name}: /lines/{name}/{which}", path)
         pair.append(np.ascontiguousarray(ds[()], dtype=np.float64))
     for key in _HDF5_LINE_ATTRS:
         if key in line_group.attrs and key in entry:
-            value = line_group.attrs[key]
-            value = value.decode("utf-8", "replace") if isinstance(value, bytes) else value
-            value = value.item() if isinstance(value, np.generic) else value
+            value = _attr_text(line_group.attrs[key])
             if value != entry[key]:
                 raise _fail(
                     path, f"line {name}: HDF5 attribute {key} {value!r} differs from /metadata ({entry[key]!r})"
