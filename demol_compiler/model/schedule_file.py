@@ -55,7 +55,8 @@ KNOWN_SCHEMA_VERSIONS = (SCHEMA_VERSION,)
 RECONSTRUCTION_RULES = {
     "bandlimited": (
         "I and Q are each rebuilt by ideal band-limited (Whittaker-Shannon) interpolation of "
-        "the samples, zero outside the record; then the mixer model and the LO: "
+        "the samples, the AWG holding its first sample before the record and its last after it; "
+        "then the mixer model and the LO: "
         "Omega(t) = scale*[I_eff(t) cos(2 pi f_LO t) - Q_eff(t) sin(2 pi f_LO t)] (rad/ns)"
     ),
     "zoh": (
