@@ -555,7 +555,7 @@ def schedules(draw) -> SampledSchedule:
                        start=0.0, duration=draw(st.floats(0.0, 1e4)), pulses=chunk)
         )
 
-    chosen = draw(st.permutations(names).flatmap(lambda p: st.integers(0, 2).map(lambda n: p[:n])))
+    chosen = draw(st.permutations(names))[: draw(st.sampled_from([2, 1, 0]))]
     lines = []
     for name in chosen:
         n = draw(st.integers(0, 40))
