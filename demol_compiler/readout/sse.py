@@ -1,0 +1,467 @@
+"""Pure-state unravelling of the readout SME (Appendix A), batched over trajectories.
+
+Physics: the lab-frame model of `demol_compiler.simulation.operators` (Eqs. 1-3, no RWA),
+written in the interaction picture of the bare H0 like the Lindblad solver:
+    H_I(t) = g X_q(t) X_r(t) + Omega_q(t) X_q(t) + Omega_r(t) X_r(t)   (+ optional static
+             diagonal `extra_diag`, used only by the analytic tests),
+    X_q(t) = sum_n sqrt(n) e^{-i w_n t} |n-1><n| + h.c.,  X_r(t) = a_r e^{-i w_r t} + h.c.
+The state is a (N_q, N_r) array (flattened index n_q * N_r + n_r); X_q, X_r act as
+phase-weighted shifts along one axis, so no matrix is ever formed.
+
+Channels. The resonator decay kappa_r (1 + n_th,r) D[a_r] is split into the monitored
+part eta kappa_r D[a_r] (measurement operator M = sqrt(kappa_r) a_r, efficiency eta) and
+an unmonitored remainder (kappa_r (1 + n_th,r) - eta kappa_r) D[a_r]; both are unravelled
+diffusively. Heterodyne (default): M is recorded through a complex Wiener increment dZ
+(E|dZ|^2 = dt, E dZ^2 = 0), i.e. two quadratures each with efficiency eta/2. Homodyne:
+the quadrature M e^{-i phi} + h.c. with a real increment. The record is demodulated at
+the bare resonator frequency w_r: in this frame
+    heterodyne  dJ = sqrt(eta kappa_r) <a_r> dt + dZ          (I = Re, Q = Im)
+    homodyne    dY = sqrt(eta kappa_r) <a_r e^{-i phi} + h.c.> dt + dW
+(the lab-frame phase e^{-i w_r t} of a_r(t) is absorbed exactly into the isotropic
+complex noise, resp. into a homodyne local oscillator at w_r). Every other channel of
+Eq. (3) (transmon decay, thermal excitation and dephasing, resonator thermal excitation
+and dephasing) is unravelled by quantum jumps (waiting-time method: a jump fires when
+the integrated total jump rate, trapezoid rule, exceeds an Exp(1) threshold; the jump
+operator is chosen with probability proportional to <L_k^dag L_k>). Averaged over
+trajectories, |psi><psi| obeys the Lindblad equation of the model, and conditioned on
+the record alone it obeys the paper's SME; the record statistics do not depend on how
+the unmonitored channels are unravelled.
+
+Scheme per step h (t_n = t0 + n h, never accumulated):
+  1. deterministic part psi' = RK4 step of d psi/dt = (-i H_I(t) - K/2) psi, K the
+     (diagonal) sum of all L^dag L (drives read on the half-step grid);
+  2. Milstein kick of the linear (unnormalised) SSE with the record increments:
+     psi'' = psi' + dV a psi' + (dV^2 - s_hom^2 h)/2 a^2 psi', dV = sum_k s_k dJ_k^*
+     (heterodyne) or s dY (homodyne); all noises multiply the same operator a_r, so the
+     noise is commutative and this is the full Milstein scheme (no Levy areas);
+  3. normalise (a Kraus-type map, so positivity and normalisation hold by construction,
+     in the spirit of Rouchon & Ralph 2015); then the jump test.
+Lie splitting of 1 and 2 leaves a local error [A, M] O(h^{3/2}) of zero mean, so the
+diffusive part keeps strong order 1 (tested in tests/test_readout_sse.py); the record
+drift uses <a_r> of the state after step 1.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ..simulation.operators import LindbladModel
+
+jax.config.update("jax_enable_x64", True)
+
+__all__ = ["Measurement", "TimeGrid", "Trajectories", "SSEIntegrator", "drive_samples", "trajectory_keys"]
+
+SCHEMES = ("heterodyne", "homodyne")
+_THRESHOLD_STREAM = 2**31 - 1  # fold_in index of the initial jump threshold (bins use 0..n_bins-1)
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """Monitored channel: efficiency `eta` in [0, 1], `scheme` heterodyne or homodyne,
+    homodyne measurement `phase` phi (rad) of the recorded quadrature a e^{-i phi} + h.c."""
+
+    eta: float = 1.0
+    scheme: str = "heterodyne"
+    phase: float = 0.0
+
+    def __post_init__(self):
+        if self.scheme not in SCHEMES:
+            raise ValueError(f"scheme must be one of {SCHEMES}, got {self.scheme!r}")
+        if not 0.0 <= self.eta <= 1.0:
+            raise ValueError(f"eta must lie in [0, 1], got {self.eta}")
+
+
+@dataclass(frozen=True)
+class TimeGrid:
+    """Integration grid: start t0 (ns), step dt (ns), n_sub steps per record bin, n_bins
+    record bins. Record bin k covers [t0 + k n_sub dt, t0 + (k + 1) n_sub dt)."""
+
+    t0: float
+    dt: float
+    n_sub: int
+    n_bins: int
+
+    @classmethod
+    def for_window(cls, t0: float, duration: float, record_dt: float = 1.0, max_dt: float = 1.0 / 256):
+        n_bins = max(1, int(round(duration / record_dt)))
+        bin_len = duration / n_bins
+        n_sub = max(1, int(np.ceil(bin_len / max_dt - 1e-9)))
+        return cls(float(t0), bin_len / n_sub, n_sub, n_bins)
+
+    @property
+    def record_dt(self) -> float:
+        return self.dt * self.n_sub
+
+    @property
+    def n_steps(self) -> int:
+        return self.n_sub * self.n_bins
+
+    @property
+    def duration(self) -> float:
+        return self.n_steps * self.dt
+
+    def bin_edges(self) -> np.ndarray:
+        return self.t0 + np.arange(self.n_bins + 1) * self.record_dt
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectories:
+    """Output of a batch. records[b, k]: integral of the demodulated record over bin k
+    (complex, I + iQ; homodyne: real part only); signal[b, k]: the same integral of its
+    noise-free part sqrt(eta kappa) <a_r> (the conditional mean); psi_final[b]: final
+    normalised state (interaction picture); jumps[b]: number of quantum jumps; states
+    [b, k] the state at the end of bin k if requested."""
+
+    records: np.ndarray
+    signal: np.ndarray
+    psi_final: np.ndarray
+    jumps: np.ndarray
+    states: np.ndarray | None = None
+
+
+def drive_samples(drive, times: np.ndarray) -> np.ndarray:
+    """Omega(t) (rad/ns) of a drive at `times`: None -> 0, a PiecewiseDrive (reconstructed
+    AWG line), or a callable t -> Omega(t) (numpy)."""
+    times = np.asarray(times, dtype=np.float64)
+    if drive is None:
+        return np.zeros_like(times)
+    if callable(drive):
+        return np.asarray(drive(times), dtype=np.float64)
+    from ..pulses.reconstruction import evaluate_drive
+
+    return np.asarray(evaluate_drive(drive, times), dtype=np.float64)
+
+
+# The kernels work on real pairs (re, im) of (N_q, N_r) arrays: XLA on CPU vectorises real
+# float64 elementwise code far better than complex128 (measured ~3x), and no matrix is formed.
+
+
+def _cmul(a, b):
+    return (a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
+
+
+def _shift_down(x, axis: int):
+    """y[n] = x[n+1], y[N-1] = 0 along `axis`."""
+    n = x.shape[axis]
+    body = jax.lax.slice_in_dim(x, 1, n, axis=axis)
+    return jnp.concatenate([body, jnp.zeros_like(jax.lax.slice_in_dim(x, 0, 1, axis=axis))], axis=axis)
+
+
+def _shift_up(x, axis: int):
+    """y[n] = x[n-1], y[0] = 0 along `axis`."""
+    n = x.shape[axis]
+    body = jax.lax.slice_in_dim(x, 0, n - 1, axis=axis)
+    return jnp.concatenate([jnp.zeros_like(jax.lax.slice_in_dim(x, 0, 1, axis=axis)), body], axis=axis)
+
+
+def _lower(v, c, axis: int):
+    """(a v)[n] = c[n] v[n+1]; c = (re, im) broadcastable, c[N-1] = 0 (padding)."""
+    return _cmul(c, (_shift_down(v[0], axis), _shift_down(v[1], axis)))
+
+
+def _raise(v, c, axis: int):
+    """(a^dag v)[n] = conj(c[n-1]) v[n-1]."""
+    w = (c[0] * v[0] + c[1] * v[1], c[0] * v[1] - c[1] * v[0])
+    return (_shift_up(w[0], axis), _shift_up(w[1], axis))
+
+
+def _x_act(v, c, axis: int):
+    lo, hi = _lower(v, c, axis), _raise(v, c, axis)
+    return (lo[0] + hi[0], lo[1] + hi[1])
+
+
+def _norm2(v):
+    return jnp.sum(v[0] ** 2 + v[1] ** 2)
+
+
+def _axpy(a, x, y):
+    """y + a x for real scalar a."""
+    return (y[0] + a * x[0], y[1] + a * x[1])
+
+
+def _scale(c, x):
+    """complex scalar c = (re, im) times pair x."""
+    return (c[0] * x[0] - c[1] * x[1], c[0] * x[1] + c[1] * x[0])
+
+
+class SSEIntegrator:
+    """Batched, seeded SSE integrator for one model, measurement, grid and drive pair.
+
+    `run(psi0, keys)` integrates trajectories b from psi0[b] ((B, N_q, N_r), interaction
+    picture at t0) with the noise of jax PRNG key keys[b]; noise is drawn per trajectory
+    and record bin from fold_in(key, bin), so a trajectory does not depend on its batch.
+    `run_with_noise(psi0, normals, uniforms)` takes the standard normals
+    (n_bins, n_sub, B, n_normals) and uniforms (n_bins, n_sub, B, 2) explicitly (for
+    convergence tests on one Brownian path)."""
+
+    def __init__(
+        self,
+        model: LindbladModel,
+        grid: TimeGrid,
+        measurement: Measurement = Measurement(),
+        *,
+        drive_q=None,
+        drive_r=None,
+        extra_diag: np.ndarray | None = None,
+        store_states: bool = False,
+    ):
+        self.model, self.grid, self.measurement = model, grid, measurement
+        self.store_states = store_states
+        nq, nr = model.n_q, model.n_r
+        h = grid.dt
+        t_half = grid.t0 + 0.5 * h * np.arange(2 * grid.n_steps + 1)
+        self._om_q = jnp.asarray(drive_samples(drive_q, t_half))
+        self._om_r = jnp.asarray(drive_samples(drive_r, t_half))
+
+        # padded ladder coefficients: c[n] = <n|a|n+1> (c[N-1] = 0)
+        sq = np.append(np.sqrt(np.arange(1, nq, dtype=np.float64)), 0.0)
+        sr = np.append(np.sqrt(np.arange(1, nr, dtype=np.float64)), 0.0)
+        w_tr = np.append(model.transmon_transitions(), 0.0)
+        sq_j, w_tr_j = jnp.asarray(sq)[:, None, None], jnp.asarray(w_tr)[:, None, None]
+        sr_c = (jnp.asarray(sr)[None, :, None], jnp.zeros((1, nr, 1)))
+        g, w_r = model.g, model.omega_r
+        nqv = np.arange(nq, dtype=np.float64)[:, None] * np.ones((1, nr))
+        nrv = np.ones((nq, 1)) * np.arange(nr, dtype=np.float64)[None, :]
+        up_q = np.where(nqv < nq - 1, nqv + 1.0, 0.0)
+        up_r = np.where(nrv < nr - 1, nrv + 1.0, 0.0)
+
+        # diffusive channels (all proportional to a_r)
+        eta = measurement.eta
+        kap_tot = model.kappa_r * (1.0 + model.nth_r)
+        kap_mon = eta * model.kappa_r
+        kap_un = max(kap_tot - kap_mon, 0.0)
+        hetero = measurement.scheme == "heterodyne"
+        s_mon = complex(np.sqrt(kap_mon) * (1.0 if hetero else np.exp(-1j * measurement.phase)))
+        s_un = float(np.sqrt(kap_un))
+        n_norm = (2 if hetero else 1) + (2 if kap_un > 0 else 0)
+        self.n_normals = n_norm
+        ito = 0.0 if hetero else s_mon**2 * h
+        sqh = float(np.sqrt(0.5 * h))
+
+        # jump channels: (rate, kind, L^dag L diagonal)
+        chans = []
+        kq_dn = model.kappa_q * (1.0 + model.nth_q)
+        kq_up = model.kappa_q * model.nth_q
+        kr_up = model.kappa_r * model.nth_r
+        for rate, kind, diag in (
+            (kq_dn, "aq", nqv),
+            (kq_up, "aqd", up_q),
+            (0.5 * model.gamma_q, "nq", nqv**2),
+            (kr_up, "ard", up_r),
+            (0.5 * model.gamma_r, "nr", nrv**2),
+        ):
+            if rate > 0:
+                chans.append((float(rate), kind, diag))
+        self.jump_channels = tuple(k for _, k, _ in chans)
+        k_jump = sum((r * d for r, _, d in chans), np.zeros((nq, nr)))
+        half_k = jnp.asarray(0.5 * (kap_tot * nrv + k_jump))[:, :, None]
+        k_jump_j = jnp.asarray(k_jump)[:, :, None]
+        chan_diag = [jnp.asarray(r * d)[:, :, None] for r, _, d in chans]
+        nqv_j, nrv_j = jnp.asarray(nqv)[:, :, None], jnp.asarray(nrv)[:, :, None]
+        ediag = None if extra_diag is None else jnp.asarray(np.asarray(extra_diag, dtype=np.float64))[:, :, None]
+        has_q = bool(np.any(np.asarray(self._om_q) != 0.0)) or g != 0.0
+
+        def deriv(psi, cq, cr, om_q, om_r):
+            # A psi = -i H_I psi - (K/2) psi, H_I = X_r (g X_q + Omega_r) + Omega_q X_q (+ diag)
+            v = (om_r * psi[0], om_r * psi[1])
+            if has_q:
+                u = _x_act(psi, cq, 0)
+                v = _axpy(g, u, v)
+            hv = _x_act(v, cr, 1)
+            if has_q:
+                hv = _axpy(om_q, u, hv)
+            if ediag is not None:
+                hv = (hv[0] + ediag * psi[0], hv[1] + ediag * psi[1])
+            return (hv[1] - half_k * psi[0], -hv[0] - half_k * psi[1])
+
+        def a_r(psi):
+            return _lower(psi, sr_c, 1)
+
+        def apply_jump(psi, kind, cq_end):
+            if kind == "aq":
+                return _lower(psi, cq_end, 0)
+            if kind == "aqd":
+                return _raise(psi, cq_end, 0)
+            if kind == "nq":
+                return (nqv_j * psi[0], nqv_j * psi[1])
+            if kind == "ard":
+                return _raise(psi, sr_c, 1)
+            return (nrv_j * psi[0], nrv_j * psi[1])
+
+        def jump_rate(psi):
+            return jnp.sum((psi[0] ** 2 + psi[1] ** 2) * k_jump_j, axis=(0, 1))
+
+        def bsum(x):
+            return jnp.sum(x, axis=(0, 1))
+
+        def traj_step(carry, noise, shared):
+            psi, lam, thr, rate_prev, njump = carry
+            normals, unis = noise
+            cqs, crs, oq, orr = shared
+            k1 = deriv(psi, cqs[0], crs[0], oq[0], orr[0])
+            k2 = deriv(_axpy(0.5 * h, k1, psi), cqs[1], crs[1], oq[1], orr[1])
+            k3 = deriv(_axpy(0.5 * h, k2, psi), cqs[1], crs[1], oq[1], orr[1])
+            k4 = deriv(_axpy(h, k3, psi), cqs[2], crs[2], oq[2], orr[2])
+            psi_d = tuple(psi[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) for i in range(2))
+            apsi = a_r(psi_d)
+            nd = bsum(psi_d[0] ** 2 + psi_d[1] ** 2)
+            al = (
+                bsum(psi_d[0] * apsi[0] + psi_d[1] * apsi[1]) / nd,
+                bsum(psi_d[0] * apsi[1] - psi_d[1] * apsi[0]) / nd,
+            )
+            if hetero:
+                sig = (s_mon.real * al[0], s_mon.real * al[1])
+                dj1 = (sig[0] * h + sqh * normals[:, 0], sig[1] * h + sqh * normals[:, 1])
+                dv = (s_mon.real * dj1[0], -s_mon.real * dj1[1])  # s conj(dJ)
+                col = 2
+            else:
+                sig = (2.0 * (s_mon.real * al[0] - s_mon.imag * al[1]), jnp.zeros_like(al[0]))
+                dj1 = (sig[0] * h + np.sqrt(h) * normals[:, 0], jnp.zeros_like(al[0]))
+                dv = (s_mon.real * dj1[0], s_mon.imag * dj1[0])
+                col = 1
+            if kap_un > 0:
+                dz2 = (s_un * al[0] * h + sqh * normals[:, col], s_un * al[1] * h + sqh * normals[:, col + 1])
+                dv = (dv[0] + s_un * dz2[0], dv[1] - s_un * dz2[1])
+            m2 = (0.5 * (dv[0] ** 2 - dv[1] ** 2 - np.real(ito)), 0.5 * (2.0 * dv[0] * dv[1] - np.imag(ito)))
+            a1 = _scale(dv, apsi)
+            a2 = _scale(m2, a_r(apsi))
+            psi_k = (psi_d[0] + a1[0] + a2[0], psi_d[1] + a1[1] + a2[1])
+            inv = jax.lax.rsqrt(bsum(psi_k[0] ** 2 + psi_k[1] ** 2))
+            psi_k = (psi_k[0] * inv, psi_k[1] * inv)
+            if chans:
+                rate_new = jump_rate(psi_k)
+                lam = lam + 0.5 * h * (rate_prev + rate_new)
+                fire = lam >= thr
+                p = psi_k[0] ** 2 + psi_k[1] ** 2
+                w = jnp.cumsum(jnp.stack([bsum(p * d) for d in chan_diag]), axis=0)
+                pick = jnp.minimum(jnp.sum(w < unis[:, 0] * w[-1], axis=0), len(chans) - 1)
+                jr, ji = jnp.zeros_like(p), jnp.zeros_like(p)
+                for k, (_, kind, _) in enumerate(chans):
+                    cand = apply_jump(psi_k, kind, cqs[2])
+                    sel = pick == k
+                    jr = jnp.where(sel, cand[0], jr)
+                    ji = jnp.where(sel, cand[1], ji)
+                jinv = jax.lax.rsqrt(bsum(jr**2 + ji**2))
+                psi_k = (jnp.where(fire, jr * jinv, psi_k[0]), jnp.where(fire, ji * jinv, psi_k[1]))
+                lam = jnp.where(fire, 0.0, lam)
+                thr = jnp.where(fire, -jnp.log1p(-unis[:, 1]), thr)
+                rate_prev = jnp.where(fire, jump_rate(psi_k), rate_new)
+                njump = njump + fire.astype(njump.dtype)
+            return (psi_k, lam, thr, rate_prev, njump), (dj1, (sig[0] * h, sig[1] * h))
+
+        # traj_step is written for a trailing trajectory axis (states (N_q, N_r, B), scalars
+        # (B,)): measured faster on CPU than vmap of a per-trajectory step (which moves the
+        # batch axis around the shifts); the per-trajectory noise streams use vmap.
+        batched_step = traj_step
+        t0, n_sub = grid.t0, grid.n_sub
+
+        # Time-only coefficients for every step, precomputed in numpy and fed to the scan as
+        # inputs: inside the loop XLA would fuse cos/sin into every elementwise consumer and
+        # recompute them per state element (measured ~8x slower).
+        ts = t0 + h * (np.arange(grid.n_steps)[:, None] + np.array([0.0, 0.5, 1.0])[None, :])
+        ph_q = np.exp(-1j * w_tr[None, None, :] * ts[:, :, None]) * sq[None, None, :]
+        ph_r = np.exp(-1j * w_r * ts)
+        om_q_np, om_r_np = np.asarray(self._om_q), np.asarray(self._om_r)
+        idx = 2 * np.arange(grid.n_steps)[:, None] + np.arange(3)[None, :]
+        coeffs = (
+            ph_q.real.reshape(grid.n_bins, n_sub, 3, nq),
+            ph_q.imag.reshape(grid.n_bins, n_sub, 3, nq),
+            ph_r.real.reshape(grid.n_bins, n_sub, 3),
+            ph_r.imag.reshape(grid.n_bins, n_sub, 3),
+            om_q_np[idx].reshape(grid.n_bins, n_sub, 3),
+            om_r_np[idx].reshape(grid.n_bins, n_sub, 3),
+        )
+        self._coeffs = tuple(jnp.asarray(c) for c in coeffs)
+
+        def shared_from(cf):
+            cqr, cqi, prr, pri, oq, orr = cf
+            cqs = tuple((cqr[i][:, None, None], cqi[i][:, None, None]) for i in range(3))
+            crs = tuple((sr_c[0] * prr[i], sr_c[0] * pri[i]) for i in range(3))
+            return (cqs, crs, oq, orr)
+
+        def bin_scan(carry, cf, normals, unis):
+            def body(c, xs):
+                cfj, nrm, un = xs
+                return batched_step(c, (nrm, un), shared_from(cfj))
+
+            carry, (dj, sig) = jax.lax.scan(body, carry, (cf, normals, unis))
+            out = (jnp.sum(dj[0], 0) + 1j * jnp.sum(dj[1], 0), jnp.sum(sig[0], 0) + 1j * jnp.sum(sig[1], 0))
+            if store_states:
+                out = out + (carry[0][0] + 1j * carry[0][1],)
+            return carry, out
+
+        def init_carry(psi0, thr0):
+            psi0 = jnp.transpose(psi0.astype(jnp.complex128), (1, 2, 0))
+            psi0 = psi0 / jnp.sqrt(jnp.sum(jnp.abs(psi0) ** 2, axis=(0, 1), keepdims=True))
+            pair = (jnp.real(psi0), jnp.imag(psi0))
+            nb = psi0.shape[-1]
+            if chans:
+                rate0 = jnp.sum((pair[0] ** 2 + pair[1] ** 2) * k_jump_j, axis=(0, 1))
+            else:
+                rate0 = jnp.zeros(nb)
+            return (pair, jnp.zeros(nb), thr0, rate0, jnp.zeros(nb, jnp.int32))
+
+        def finish(carry, outs):
+            rec = jnp.transpose(outs[0])
+            sig = jnp.transpose(outs[1])
+            psi = jnp.transpose(carry[0][0] + 1j * carry[0][1], (2, 0, 1))
+            states = jnp.transpose(outs[2], (3, 0, 1, 2)) if store_states else None
+            return rec, sig, psi, carry[4], states
+
+        def run_keys(psi0, keys, coeffs):
+            thr0 = jax.vmap(lambda k: -jnp.log1p(-jax.random.uniform(jax.random.fold_in(k, _THRESHOLD_STREAM))))(keys)
+            carry = init_carry(psi0, thr0)
+
+            def outer(c, xs):
+                b, cf = xs
+
+                def draw(k):
+                    k1, k2 = jax.random.split(jax.random.fold_in(k, b))
+                    return (jax.random.normal(k1, (n_sub, n_norm)), jax.random.uniform(k2, (n_sub, 2)))
+
+                nrm, un = jax.vmap(draw)(keys)
+                return bin_scan(c, cf, jnp.swapaxes(nrm, 0, 1), jnp.swapaxes(un, 0, 1))
+
+            carry, outs = jax.lax.scan(outer, carry, (jnp.arange(grid.n_bins), coeffs))
+            return finish(carry, outs)
+
+        def run_noise(psi0, normals, unis, thr0, coeffs):
+            carry = init_carry(psi0, thr0)
+
+            def outer(c, xs):
+                cf, nrm, un = xs
+                return bin_scan(c, cf, nrm, un)
+
+            carry, outs = jax.lax.scan(outer, carry, (coeffs, normals, unis))
+            return finish(carry, outs)
+
+        self._run_keys = jax.jit(run_keys)
+        self._run_noise = jax.jit(run_noise)
+
+    def _wrap(self, out) -> Trajectories:
+        rec, sig, psi, jumps, states = (None if x is None else np.asarray(x) for x in out)
+        return Trajectories(rec, sig, psi, jumps, states)
+
+    def run(self, psi0, keys) -> Trajectories:
+        return self._wrap(self._run_keys(jnp.asarray(psi0), jnp.asarray(keys), self._coeffs))
+
+    def run_with_noise(self, psi0, normals, uniforms=None, thresholds=None) -> Trajectories:
+        normals = jnp.asarray(normals, dtype=jnp.float64)
+        b = normals.shape[2]
+        if uniforms is None:
+            uniforms = jnp.full(normals.shape[:3] + (2,), 0.5)
+        if thresholds is None:
+            thresholds = jnp.full((b,), np.inf)
+        return self._wrap(
+            self._run_noise(jnp.asarray(psi0), normals, jnp.asarray(uniforms), jnp.asarray(thresholds), self._coeffs)
+        )
+
+
+def trajectory_keys(seed: int, indices) -> jnp.ndarray:
+    """PRNG keys of trajectories `indices` for `seed` (one key per trajectory)."""
+    base = jax.random.PRNGKey(int(seed))
+    return jax.vmap(lambda i: jax.random.fold_in(base, i))(jnp.asarray(np.asarray(indices, dtype=np.uint32)))
+
