@@ -20,7 +20,6 @@ from __future__ import annotations
 import json
 import math
 import os
-import tempfile
 import uuid
 from pathlib import Path
 from typing import Any, Callable
@@ -29,6 +28,7 @@ import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
 from ..errors import ScheduleFileError
+from .atomic import atomic_write
 from .base import FrozenModel
 from .device import DeviceSpec, MixerSpec, format_validation_error
 from .schedule import SCHEMA_VERSION, Provenance, SampledLine, SampledSchedule, TimedSchedule
@@ -577,43 +577,8 @@ def _format_for_path(path: Path) -> str:
 
 
 def _atomic_write(path: Path, write: Callable[[str], None]) -> None:
-    """Write through `write(temp_path)` into a temporary file in the target directory,
-    fsync it, and os.replace it onto `path`. On any failure the temporary file is removed
-    and `path` is left as it was (absent if it did not exist)."""
-    directory = path.parent if str(path.parent) else Path(".")
-    if not directory.is_dir():
-        raise _fail(str(path), f"directory {str(directory)!r} does not exist")
-    try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=directory)
-    except OSError as exc:
-        raise _fail(str(path), f"cannot create a file in {str(directory)!r}: {exc.strerror or exc}") from None
-    os.close(fd)
-    try:
-        write(tmp)
-        with open(tmp, "rb") as handle:
-            os.fsync(handle.fileno())
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, path)
-    except BaseException as exc:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        if isinstance(exc, OSError):
-            raise _fail(str(path), f"cannot write schedule: {exc.strerror or exc}") from None
-        raise
-    try:  # persist the rename; best effort (not every platform opens directories)
-        dir_fd = os.open(directory, os.O_RDONLY)
-    except OSError:
-        return
-    try:
-        os.fsync(dir_fd)
-    except OSError:
-        pass
-    finally:
-        os.close(dir_fd)
+    """Atomic write (see `model.atomic`); errors are ScheduleFileErrors naming the path."""
+    atomic_write(path, write, error=ScheduleFileError, what="schedule")
 
 
 def save_schedule(schedule: SampledSchedule, path: str | os.PathLike[str]) -> Path:
