@@ -21,8 +21,8 @@ __all__ = ["simulate", "default_dt", "fastest_frequency", "DT_PHASE", "trace_dis
 
 #: Default step: dt = DT_PHASE / (fastest interaction-picture angular frequency), i.e. this
 #: many radians of the fastest phase per step (chosen from the convergence study in
-#: docs/simulator.md: final-state trace distance ~1e-8 on the benchmark problem).
-DT_PHASE = 0.5
+#: docs/simulator.md: final-state error ~1e-7 per 2 ns, well inside 1e-5 over 20 ns).
+DT_PHASE = 1.0
 
 
 def _as_pair(drives) -> tuple[Any, Any]:
@@ -120,7 +120,7 @@ def simulate(
         (rad/ns, ns; a leading axis (B, n, 9) batches parameter sets), a PiecewiseDrive, or None.
     initial: a label ('g', 'e', 'e+0.1f', ...), an array, or a list of them (a batch).
     dt: step (ns), rounded down so that every observation interval holds a whole number of
-        steps; default `default_dt` (0.5 rad of the fastest interaction-picture phase).
+        steps; default `default_dt` (1 rad of the fastest interaction-picture phase).
     observe_every: spacing (ns) of the observation times (rounded to divide t_stop); None
         observes only t = 0 and t_stop.
     error_estimate: True (embedded 6th-order local errors summed, Frobenius norm), 'halving'
