@@ -195,7 +195,10 @@ class SSEIntegrator:
     and record bin from fold_in(key, bin), so a trajectory does not depend on its batch.
     `run_with_noise(psi0, normals, uniforms)` takes the standard normals
     (n_bins, n_sub, B, n_normals) and uniforms (n_bins, n_sub, B, 2) explicitly (for
-    convergence tests on one Brownian path)."""
+    convergence tests on one Brownian path). `milstein=False` drops the second-order
+    kick term (Euler-Maruyama, strong order 1/2; for tests only). `extra_diag` adds a
+    static diagonal term (N_q, N_r) to H_I (analytic tests: a qubit-dependent cavity
+    frequency)."""
 
     def __init__(
         self,
@@ -207,6 +210,7 @@ class SSEIntegrator:
         drive_r=None,
         extra_diag: np.ndarray | None = None,
         store_states: bool = False,
+        milstein: bool = True,
     ):
         self.model, self.grid, self.measurement = model, grid, measurement
         self.store_states = store_states
@@ -327,8 +331,11 @@ class SSEIntegrator:
                 dv = (dv[0] + s_un * dz2[0], dv[1] - s_un * dz2[1])
             m2 = (0.5 * (dv[0] ** 2 - dv[1] ** 2 - np.real(ito)), 0.5 * (2.0 * dv[0] * dv[1] - np.imag(ito)))
             a1 = _scale(dv, apsi)
-            a2 = _scale(m2, a_r(apsi))
-            psi_k = (psi_d[0] + a1[0] + a2[0], psi_d[1] + a1[1] + a2[1])
+            if milstein:
+                a2 = _scale(m2, a_r(apsi))
+                psi_k = (psi_d[0] + a1[0] + a2[0], psi_d[1] + a1[1] + a2[1])
+            else:  # Euler-Maruyama kick (order 1/2), kept for the convergence test
+                psi_k = (psi_d[0] + a1[0], psi_d[1] + a1[1])
             inv = jax.lax.rsqrt(bsum(psi_k[0] ** 2 + psi_k[1] ** 2))
             psi_k = (psi_k[0] * inv, psi_k[1] * inv)
             if chans:
