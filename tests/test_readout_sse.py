@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from demol_compiler.readout.sse import Measurement, SSEIntegrator, TimeGrid, trajectory_keys
-from readout_helpers import TWO_PI, basis_state, qutip_ops, small_model, to_lab
+from test_readout_helpers import TWO_PI, basis_state, qutip_ops, small_model, to_lab
 
 EPS_R, EPS_Q = 0.6, 0.2
 

@@ -38,7 +38,8 @@ Scheme per step h (t_n = t0 + n h, never accumulated):
      in the spirit of Rouchon & Ralph 2015); then the jump test.
 Lie splitting of 1 and 2 leaves a local error [A, M] O(h^{3/2}) of zero mean, so the
 diffusive part keeps strong order 1 (tested in tests/test_readout_sse.py); the record
-drift uses <a_r> of the state after step 1.
+drift <a_r> h is the trapezoid of its values at the start of the step and after step 1
+(the same increment enters the kick).
 """
 
 from __future__ import annotations
@@ -311,10 +312,13 @@ class SSEIntegrator:
             k4 = deriv(_axpy(h, k3, psi), cqs[2], crs[2], oq[2], orr[2])
             psi_d = tuple(psi[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) for i in range(2))
             apsi = a_r(psi_d)
+            # record drift: trapezoid of <a_r> over the step (start state, and the state
+            # after the deterministic part), so the record is not shifted by h/2
+            a0 = a_r(psi)
             nd = bsum(psi_d[0] ** 2 + psi_d[1] ** 2)
             al = (
-                bsum(psi_d[0] * apsi[0] + psi_d[1] * apsi[1]) / nd,
-                bsum(psi_d[0] * apsi[1] - psi_d[1] * apsi[0]) / nd,
+                0.5 * (bsum(psi_d[0] * apsi[0] + psi_d[1] * apsi[1]) / nd + bsum(psi[0] * a0[0] + psi[1] * a0[1])),
+                0.5 * (bsum(psi_d[0] * apsi[1] - psi_d[1] * apsi[0]) / nd + bsum(psi[0] * a0[1] - psi[1] * a0[0])),
             )
             if hetero:
                 sig = (s_mon.real * al[0], s_mon.real * al[1])

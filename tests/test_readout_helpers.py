@@ -1,4 +1,4 @@
-"""Small low-frequency models shared by the readout tests (fast; same code path)."""
+"""Small low-frequency models shared by the readout tests (helpers only, no tests)."""
 
 from __future__ import annotations
 
