@@ -59,16 +59,22 @@ def make_interval(model: LindbladModel, kind_q: DriveKind, kind_r: DriveKind, st
             y, err = carry
             ts, dq, dr = xs
 
-            # stages as a scan over a (n_st, ...) buffer: one copy of the RHS in the
-            # program (unrolling the stages makes XLA fuse and recompute them: 10x slower)
-            def stage(ks, i):
-                yi = y + dt * jnp.tensordot(a[i], ks, axes=1)
-                return ks.at[i].set(rhs(ts[i], yi, dq[i], dr[i])), None
+            # stages as a scan over a real (n_st, 2, ...) buffer (re, im): one copy of the RHS
+            # in the program (unrolled stages make XLA fuse and recompute them: 10x slower),
+            # and the stage combinations become real dot products
+            def combine(coeffs, ks):
+                v = jnp.tensordot(coeffs, ks, axes=1)
+                return jax.lax.complex(v[0], v[1])
 
-            ks, _ = jax.lax.scan(stage, jnp.zeros((n_st,) + y.shape, y.dtype), jnp.arange(n_st))
-            y_new = y + dt * jnp.tensordot(b, ks, axes=1)
+            def stage(ks, i):
+                yi = y + dt * combine(a[i], ks)
+                k = rhs(ts[i], yi, dq[i], dr[i])
+                return ks.at[i].set(jnp.stack([k.real, k.imag])), None
+
+            ks, _ = jax.lax.scan(stage, jnp.zeros((n_st, 2) + y.shape, jnp.float64), jnp.arange(n_st))
+            y_new = y + dt * combine(b, ks)
             if with_error:
-                de = dt * jnp.tensordot(e, ks, axes=1)
+                de = dt * combine(e, ks)
                 err = err + jnp.sqrt(jnp.sum(jnp.abs(de) ** 2))
             return (y_new, err), None
 
