@@ -104,9 +104,27 @@ def make_chunk(model, kind_q, kind_r, steps_per_obs: int, n_intervals: int, dt: 
     return chunk
 
 
+def batch_mode() -> str:
+    """'vmap' on accelerators; 'map' (sequential lax.map inside one program) on CPU, where the
+    vmapped kernels measured 2.3x slower per state than single runs (5 x 25, 2 cores)."""
+    return "map" if jax.default_backend() == "cpu" else "vmap"
+
+
 @lru_cache(maxsize=64)
-def compiled_chunk(model, kind_q, kind_r, steps_per_obs, n_intervals, dt, with_error, batch_q, batch_r):
-    """jit(vmap(chunk)) over a batch of states; batch_q/batch_r: params carry a batch axis."""
+def compiled_chunk(model, kind_q, kind_r, steps_per_obs, n_intervals, dt, with_error, batch_q, batch_r,
+                   mode: str = "auto"):
+    """jit of the chunk over a batch of states (leading axis); batch_q/batch_r: the drive
+    params carry the same batch axis. mode: 'vmap', 'map' or 'auto' (`batch_mode`)."""
     chunk = make_chunk(model, kind_q, kind_r, steps_per_obs, n_intervals, dt, with_error)
-    f = jax.vmap(chunk, in_axes=(0, None, 0 if batch_q else None, 0 if batch_r else None))
-    return jax.jit(f)
+    mode = batch_mode() if mode == "auto" else mode
+    if mode == "vmap":
+        return jax.jit(jax.vmap(chunk, in_axes=(0, None, 0 if batch_q else None, 0 if batch_r else None)))
+
+    def mapped(rho, n0, pq, pr):
+        def one(xs):
+            r, q, p = xs
+            return chunk(r, n0, q if batch_q else pq, p if batch_r else pr)
+
+        return jax.lax.map(one, (rho, pq if batch_q else None, pr if batch_r else None))
+
+    return jax.jit(mapped)
