@@ -39,10 +39,32 @@ def _cmd_compile(args: argparse.Namespace) -> int:
         disable=tuple(args.disable),
         replace=_parse_replace(args.replace),
         allow_clipping=args.allow_clipping,
+        calibrate=args.calibrate,
     )
     save_schedule(schedule, args.out)
     stages = " -> ".join(b.name for b in schedule.timed.blocks)
     print(f"wrote {args.out}: {schedule.duration:.1f} ns, {len(schedule.lines)} lines, stages {stages}")
+    return 0
+
+
+def _cmd_calibrate(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .calibration.store import CalibrationStore
+    from .model.device import load_device
+    from .model.instruction import DemolitionMeasure
+    from .pipeline.compiler import compile_schedule
+
+    store_dir = Path(args.store) if args.store else None
+    # a fresh calibration: read nothing but the target directory, write there
+    store = CalibrationStore([store_dir]) if store_dir else CalibrationStore()
+    if args.force and store_dir is None:
+        raise DemolError("--force needs --store DIR (it recalibrates into that directory)")
+    if args.force:
+        for old in store_dir.glob("*.json"):
+            old.unlink()
+    schedule = compile_schedule(load_device(args.device), DemolitionMeasure(qubit=args.qubit), calibrate=True, store=store)
+    print(f"calibrated {args.device} {args.qubit}: {schedule.provenance.calibration or 'nothing to calibrate'} in {store.directories[0]}")
     return 0
 
 
@@ -173,7 +195,15 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--replace", action="append", default=[], metavar="STAGE=PLUGIN", help="pick the plugin for a stage")
     p.add_argument("--allow-clipping", action="store_true", help="clip samples beyond full scale instead of failing")
     p.add_argument("--max-duration", type=float, default=None, metavar="NS", help="bound on the schedule length (default 1100 ns)")
+    p.add_argument("--calibrate", action="store_true", help="calibrate stages that have no stored calibration (saved to the user store)")
     p.set_defaults(func=_cmd_compile)
+
+    p = sub.add_parser("calibrate", help="calibrate the stages of a device and store the result")
+    p.add_argument("device")
+    p.add_argument("--qubit", required=True)
+    p.add_argument("--store", default=None, metavar="DIR", help="calibration directory (default: the user store)")
+    p.add_argument("--force", action="store_true", help="delete the records in --store DIR first")
+    p.set_defaults(func=_cmd_calibrate)
 
     p = sub.add_parser("device", help="print a built-in device spec as YAML (no name: list them)")
     p.add_argument("name", nargs="?", default=None)

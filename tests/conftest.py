@@ -1,6 +1,11 @@
-"""Shared fixtures."""
+"""Shared fixtures. Tests never read the user's calibration store: DEMOL_CALIBRATION_DIR
+points at an empty per-session directory (the calibrations shipped in the package are used)."""
 
 import copy
+import os
+import tempfile
+
+os.environ["DEMOL_CALIBRATION_DIR"] = tempfile.mkdtemp(prefix="demol-test-calibrations-")
 
 import pytest
 import yaml

@@ -6,6 +6,7 @@ import datetime as _dt
 from types import ModuleType
 
 from .. import __version__
+from ..calibration.store import CalibrationStore
 from ..errors import PipelineError
 from ..model.device import DeviceSpec
 from ..model.instruction import DemolitionMeasure
@@ -27,9 +28,13 @@ def compile_schedule(
     allow_clipping: bool = False,
     extra_plugins: dict[str, ModuleType] | None = None,
     created: str | None = None,
+    calibrate: bool = False,
+    store: CalibrationStore | None = None,
 ) -> SampledSchedule:
     """Compile `instruction` for `device`. `disable`/`replace` add to the spec's own
-    pipeline config; `created` fixes the provenance time stamp (default: now, UTC)."""
+    pipeline config; `created` fixes the provenance time stamp (default: now, UTC).
+    Stages use calibrations found in `store` (default: user store, then the shipped one);
+    with `calibrate`, missing ones are computed and saved to the store's first directory."""
     device.qubit(instruction.qubit)  # clear error for an unknown qubit
     config = device.pipeline
     plugins = discover_plugins(extra_plugins)
@@ -44,6 +49,8 @@ def compile_schedule(
         schedule=TimedSchedule(instruction=instruction, qubit=instruction.qubit),
         options={k: dict(v) for k, v in config.options.items()},
         allow_clipping=allow_clipping,
+        calibrate=calibrate,
+        store=store or CalibrationStore(),
     )
     known = {p.name for p in stages} | {lowering.name}
     for stage in ctx.options:
@@ -58,6 +65,7 @@ def compile_schedule(
         device_spec_hash=device.spec_hash(),
         passes=tuple(p.record() for p in stages) + (lowering.record(),),
         created=created or _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        calibration=",".join(f"{stage}={key[:16]}" for stage, key in ctx.used_calibrations.items()) or None,
     )
     return SampledSchedule(
         device=device, timed=ctx.schedule, lines=lines, provenance=provenance, reconstruction=RULES[0]

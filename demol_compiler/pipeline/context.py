@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from functools import cached_property
 
+from ..calibration.store import CalibrationRecord, CalibrationStore, calibration_key
 from ..errors import PipelineError
 from ..model.device import DeviceSpec, QubitSpec
 from ..model.instruction import DemolitionMeasure
@@ -26,6 +27,9 @@ class CompileContext:
     options: dict[str, dict[str, object]] = field(default_factory=dict)
     allow_clipping: bool = False
     current_pass: str = ""
+    calibrate: bool = False
+    store: CalibrationStore = field(default_factory=CalibrationStore)
+    used_calibrations: dict[str, str] = field(default_factory=dict)
 
     @property
     def qubit_name(self) -> str:
@@ -43,6 +47,32 @@ class CompileContext:
     def line_name(self, target: str) -> str:
         """Name of the line driving 'transmon' or 'resonator'."""
         return self.qubit.line_for(target)[0]
+
+    def calibration_key(self) -> str:
+        """Store key of the current pass's calibration (device, qubit, stage, options)."""
+        return calibration_key(self.device.spec_hash(), self.qubit_name, self.current_pass,
+                               self.options.get(self.current_pass, {}))
+
+    def calibrated(self, design, duration: float):
+        """The current stage's tones: from the calibration store if a record exists; else,
+        with `calibrate`, from `design()` -> (pulses, info), saved to the store; else None
+        (the caller then uses its uncalibrated design)."""
+        key = self.calibration_key()
+        record = self.store.load(key)
+        if record is not None:
+            if abs(record.duration - duration) > 1e-9:
+                raise PipelineError(f"calibration {key[:12]} of stage {self.current_pass} is for a {record.duration} ns window, not {duration} ns")
+            self.used_calibrations[self.current_pass] = key
+            return record.pulses
+        if not self.calibrate:
+            return None
+        pulses, info = design()
+        record = CalibrationRecord(key=key, device_spec_hash=self.device.spec_hash(), qubit=self.qubit_name,
+                                   stage=self.current_pass, duration=duration, pulses=tuple(pulses), figures=info,
+                                   command=f"demol calibrate <device> --qubit {self.qubit_name}")
+        self.store.save(record)
+        self.used_calibrations[self.current_pass] = key
+        return record.pulses
 
     def option(self, name: str, default: float) -> float:
         """Numeric option `name` of the current pass (pipeline.options.<pass>.<name>)."""

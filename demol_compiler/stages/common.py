@@ -1,54 +1,6 @@
-"""Small helpers the built-in stage passes share (public: third-party plugins may use them)."""
+"""Helpers the built-in stage passes share; public so third-party plugins can use them."""
 
-from __future__ import annotations
-
-import math
-
-from ..model.schedule import FlatTopErf, PulseEvent
+from ..physics.sideband import effective_sideband_coupling, sideband_amplitude
+from ..pulses.builders import EDGE_RISES, flat_top_tone
 
 __all__ = ["EDGE_RISES", "flat_top_tone", "effective_sideband_coupling", "sideband_amplitude"]
-
-#: Flat-top edges sit this many rise times inside their block, so the erf tails at the
-#: block edges are below 1e-5 of the amplitude ((1 + erf(-3))/2 = 1.1e-5).
-EDGE_RISES = 3.0
-
-
-def flat_top_tone(
-    line: str,
-    label: str,
-    amplitude: float,
-    window: float,
-    frequency: float,
-    t_rise: float,
-    *,
-    start: float = 0.0,
-    stop: float | None = None,
-    phase: float = 0.0,
-    drag: float = 0.0,
-) -> PulseEvent:
-    """A flat-top erf tone occupying [start, stop] (ns, default the whole `window`) with
-    its flat top EDGE_RISES rise times inside those bounds."""
-    stop = window if stop is None else stop
-    t0 = start + EDGE_RISES * t_rise
-    t1 = stop - EDGE_RISES * t_rise
-    if t1 <= t0:
-        raise ValueError(f"tone '{label}': window [{start}, {stop}] ns too short for t_rise {t_rise} ns")
-    return PulseEvent(
-        line=line,
-        label=label,
-        envelope=FlatTopErf(amplitude=amplitude, t0=t0, t1=t1, t_rise=t_rise),
-        frequency=frequency,
-        phase=phase,
-        drag=drag,
-    )
-
-
-def effective_sideband_coupling(g: float, delta: float, detuning: float, amplitude: float) -> float:
-    """Driven |f,0> <-> |g,1> coupling g~ = g delta E / (sqrt 2 D (D + delta)) (rad/ns) for a
-    transmon drive of envelope E (rad/ns); D = w_q - w_r (paper, Sec. II D)."""
-    return g * delta * amplitude / (math.sqrt(2.0) * detuning * (detuning + delta))
-
-
-def sideband_amplitude(g: float, delta: float, detuning: float, coupling: float) -> float:
-    """Transmon envelope E (rad/ns) that gives sideband coupling `coupling` (rad/ns)."""
-    return abs(coupling / effective_sideband_coupling(g, delta, detuning, 1.0))

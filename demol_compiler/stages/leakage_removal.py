@@ -1,6 +1,8 @@
 """Stage II: leakage removal through |f,n> -> |g,n+1> sidebands (paper Sec. III B).
 
-Initial (uncalibrated) design: two multiplexed transmon-line tones, 'swap' at the Stark-
+Calibrated design (`calibration.design.design_leakage_removal`, from the store or computed
+with --calibrate): Floquet-calibrated amplitudes and resonances at critical damping of each
+sideband. Without a calibration, the quick design: two multiplexed transmon-line tones, 'swap' at the Stark-
 shifted f0->g1 frequency and 'leak' at f1->g2, each with the envelope that makes the driven
 sideband coupling g~ equal `coupling_fraction` x kappa_r / 4 (critical damping of the swap
 into the decaying resonator), so leaked population drains with or without residual photons.
@@ -8,17 +10,23 @@ into the decaying resonator), so leaked population drains with or without residu
 
 from __future__ import annotations
 
+from ..calibration.design import design_leakage_removal
 from ..model.schedule import StageBlock
 from ..physics.spectrum import ac_stark_transitions
 from ..pipeline.hookspecs import PassRegistration, hookimpl
 from .common import flat_top_tone, sideband_amplitude
 
-OPTIONS = ("duration", "t_rise", "coupling_fraction")
+OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: uncalibrated design only
 
 
 def build(ctx) -> StageBlock:
     window = ctx.option("duration", 250.0)
     t_rise = ctx.option("t_rise", 8.0)
+    calibrated = ctx.calibrated(
+        lambda: design_leakage_removal(ctx.device, ctx.qubit_name, duration=window, t_rise=t_rise), window
+    )
+    if calibrated is not None:
+        return StageBlock(name="leakage_removal", duration=window, pulses=calibrated)
     fraction = ctx.option("coupling_fraction", 1.0)
     q = ctx.qubit
     detuning = q.transmon.omega - q.resonator.omega

@@ -1,6 +1,8 @@
 """Stage III: unconditional qubit reset through |e,0> -> |f,0> -> |g,1> (paper Sec. III C).
 
-Initial (uncalibrated) design: two transmon-line tones held together, 'ef' at the Stark-
+Calibrated design (`calibration.design.design_qubit_reset`, from the store or computed with
+--calibrate): Lambda-chain couplings from an effective model, Floquet-calibrated amplitudes
+and resonances. Without a calibration, the quick design: two transmon-line tones held together, 'ef' at the Stark-
 shifted e->f frequency with Rabi coupling sqrt(2) E/2 and 'swap' at the shifted f0->g1
 frequency with sideband coupling g~, both set to `coupling_fraction` x kappa_r / 4; the
 resonator then carries the excitation away.
@@ -10,17 +12,23 @@ from __future__ import annotations
 
 import math
 
+from ..calibration.design import design_qubit_reset
 from ..model.schedule import StageBlock
 from ..physics.spectrum import ac_stark_transitions
 from ..pipeline.hookspecs import PassRegistration, hookimpl
 from .common import flat_top_tone, sideband_amplitude
 
-OPTIONS = ("duration", "t_rise", "coupling_fraction")
+OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: uncalibrated design only
 
 
 def build(ctx) -> StageBlock:
     window = ctx.option("duration", 300.0)
     t_rise = ctx.option("t_rise", 8.0)
+    calibrated = ctx.calibrated(
+        lambda: design_qubit_reset(ctx.device, ctx.qubit_name, duration=window, t_rise=t_rise), window
+    )
+    if calibrated is not None:
+        return StageBlock(name="qubit_reset", duration=window, pulses=calibrated)
     fraction = ctx.option("coupling_fraction", 1.0)
     q = ctx.qubit
     detuning = q.transmon.omega - q.resonator.omega

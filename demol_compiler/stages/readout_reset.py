@@ -1,11 +1,13 @@
 """Stage I: combined qubit readout and resonator reset (paper Sec. III A).
 
-Initial (uncalibrated) design from the linear dispersive cavity model: a readout tone QR
-at the midpoint of the dressed resonator frequencies fills the resonator to about
-`photons` photons, then a reset tone RR at the same frequency, whose complex amplitude is
-the weighted least-squares solution that empties the cavity for both qubit states
-(weights w_g > w_e as in the paper's Phi_reset), brings both pointer states back to the
-origin. Cavity model in the frame of the drive: d beta/dt = -(i D_s + kappa/2) beta - i c*/2.
+Design from the linear dispersive cavity model: a readout tone QR at the midpoint of the
+dressed resonator frequencies fills the resonator to about `photons` photons; two reset
+tones in the second part of the window, RR_g at the dressed resonator frequency with the
+qubit in g and RR_e at the one with the qubit in e, whose
+complex amplitudes solve the weighted (w_g > w_e, as the paper's Phi_reset), lightly
+regularised least-squares problem that empties the cavity for both qubit states at the end
+of the window, bring both pointer states back to the origin. Cavity model of <a_r> in the frame of the drive:
+d beta/dt = -(i D_s + kappa/2 + gamma/4) beta - i c*/2 (the dephasing damps <a_r> too).
 """
 
 from __future__ import annotations
@@ -23,9 +25,11 @@ from ..pulses.envelopes import flat_top_erf
 OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g")
 
 
-def _cavity_response(envelope: np.ndarray, dt: float, detuning: float, kappa: float) -> complex:
-    """beta(T) for d beta/dt = -(i D + kappa/2) beta - i E(t)/2, exact for piecewise-linear E."""
-    lam = -(1j * detuning + 0.5 * kappa)
+def _cavity_response(envelope: np.ndarray, dt: float, detuning: float, damping: float) -> complex:
+    """beta(T) for d beta/dt = -(i D + damping) beta - i E(t)/2, exact for piecewise-linear E.
+    `damping` is the decay rate of <a_r>: kappa/2 + gamma/4 (the (gamma/2) D[n] dephasing
+    damps the coherent amplitude at gamma/4)."""
+    lam = -(1j * detuning + damping)
     decay = np.exp(lam * dt)
     # exact one-step propagation with E linear on each step
     phi1 = (decay - 1.0) / lam
@@ -37,44 +41,59 @@ def _cavity_response(envelope: np.ndarray, dt: float, detuning: float, kappa: fl
     return beta
 
 
-def build(ctx) -> StageBlock:
-    window = ctx.option("duration", 100.0)
-    photons = ctx.option("photons", 4.0)
-    t_rise = ctx.option("t_rise", 4.0)
-    split = ctx.option("readout_fraction", 0.6)
-    w_g = ctx.option("w_g", 0.7)
-    tr = ctx.transitions
-    res = ctx.qubit.resonator
-    kappa = res.kappa
-    f_drive = tr.readout
-    line = ctx.line_name("resonator")
-    detunings = {"g": TWO_PI * (tr.resonator_g - f_drive), "e": TWO_PI * (tr.resonator_e - f_drive)}
-    # QR amplitude from the steady state |beta| = E / (2 |i chi + kappa/2|)
-    amp_qr = 2.0 * math.sqrt(photons) * abs(complex(0.5 * kappa, detunings["g"]))
+def design(qubit, transitions, *, window: float, photons: float, t_rise: float, split: float, w_g: float,
+           regularisation: float = 1e-3):
+    """QR, RR1, RR2 tones on the resonator line (see module docstring); returns PulseEvents."""
+    damping = 0.5 * qubit.resonator.kappa + 0.25 * qubit.resonator.gamma
+    f_drive = transitions.readout
+    line = qubit.line_for("resonator")[0]
+    detunings = {"g": TWO_PI * (transitions.resonator_g - f_drive), "e": TWO_PI * (transitions.resonator_e - f_drive)}
+    # QR amplitude from the steady state |beta| = E / (2 |i D + damping|): `photons` = |beta|^2
+    amp_qr = 2.0 * math.sqrt(photons) * abs(complex(damping, detunings["g"]))
     split_time = split * window
     qr = flat_top_tone(line, "QR", amp_qr, window, f_drive, t_rise, stop=split_time)
-    rr_unit = flat_top_tone(line, "RR", 1.0, window, f_drive, t_rise, start=split_time)
+    rr_units = (
+        flat_top_tone(line, "RR_g", 1.0, window, transitions.resonator_g, t_rise, start=split_time),
+        flat_top_tone(line, "RR_e", 1.0, window, transitions.resonator_e, t_rise, start=split_time),
+    )
     dt = 0.05
     t = np.arange(0.0, window + 0.5 * dt, dt)
 
     def response(pulse, s: str) -> complex:
+        """beta_s(T) in the frame of f_drive for a tone at pulse.frequency (its offset from
+        f_drive is a slow phase on the envelope)."""
         env = flat_top_erf(t, pulse.envelope.amplitude, pulse.envelope.t0, pulse.envelope.t1, pulse.envelope.t_rise)
-        return _cavity_response(env, dt, detunings[s], kappa)
+        offset = TWO_PI * (pulse.frequency - f_drive)
+        return _cavity_response(env * np.exp(-1j * offset * t), dt, detunings[s], damping)
 
-    weights = {"g": w_g, "e": 1.0 - w_g}
-    r_qr = {s: response(qr, s) for s in weights}
-    r_rr = {s: response(rr_unit, s) for s in weights}
-    # beta_s(T) = r_qr[s] + r_rr[s] * x with x = conj(c_RR); weighted least squares for x
-    num = sum(weights[s] * np.conj(r_rr[s]) * r_qr[s] for s in weights)
-    den = sum(weights[s] * abs(r_rr[s]) ** 2 for s in weights)
-    x = -num / den
-    rr = rr_unit.model_copy(
-        update={
-            "envelope": rr_unit.envelope.model_copy(update={"amplitude": float(abs(x))}),
-            "phase": float(-np.angle(x)),
-        }
+    states = ("g", "e")
+    weights = np.sqrt(np.array([w_g, 1.0 - w_g]))
+    # beta_s(T) = r_qr[s] + sum_k r_rr[s, k] x_k, x_k = conj(c_RRk): weighted, regularised least squares
+    a = np.array([[response(rr, s) for rr in rr_units] for s in states]) * weights[:, None]
+    b = -np.array([response(qr, s) for s in states]) * weights
+    lam = regularisation * np.linalg.norm(a) ** 2
+    x = np.linalg.solve(a.conj().T @ a + lam * np.eye(2), a.conj().T @ b)
+    rr = tuple(
+        unit.model_copy(update={
+            "envelope": unit.envelope.model_copy(update={"amplitude": float(abs(xk))}),
+            "phase": float(-np.angle(xk)),
+        })
+        for unit, xk in zip(rr_units, x)
     )
-    return StageBlock(name="readout_reset", plugin="", start=0.0, duration=window, pulses=(qr, rr))
+    return (qr,) + rr
+
+
+def build(ctx) -> StageBlock:
+    pulses = design(
+        ctx.qubit,
+        ctx.transitions,
+        window=ctx.option("duration", 100.0),
+        photons=ctx.option("photons", 4.0),
+        t_rise=ctx.option("t_rise", 4.0),
+        split=ctx.option("readout_fraction", 0.6),
+        w_g=ctx.option("w_g", 0.7),
+    )
+    return StageBlock(name="readout_reset", duration=ctx.option("duration", 100.0), pulses=pulses)
 
 
 @hookimpl

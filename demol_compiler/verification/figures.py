@@ -41,7 +41,8 @@ def write_figures(schedule, run, directory: Path) -> dict[str, Path]:
     if run.readout is not None:
         from ..readout import plot_readout
 
-        out["readout"] = Path(plot_readout(run.readout, directory / "readout.png"))
+        plot_readout(run.readout, directory / "readout.png")
+        out["readout"] = directory / "readout.png"
     out["html"] = write_html(run.report, out, directory / "report.html")
     return out
 

@@ -1,0 +1,99 @@
+"""Calibration layer: Floquet resonances, effective-model couplings, parametrisation, store."""
+
+import json
+
+import numpy as np
+import pytest
+
+from demol_compiler.calibration.design import lambda_couplings
+from demol_compiler.calibration.parametrize import StageParametrization
+from demol_compiler.calibration.store import SHIPPED_DIR, CalibrationRecord, CalibrationStore, calibration_key
+from demol_compiler.errors import DemolError
+from demol_compiler.model.instruction import DemolitionMeasure
+from demol_compiler.physics.floquet import sideband_resonance, stark_shifted_transition
+from demol_compiler.physics.spectrum import ac_stark_transitions, transitions
+from demol_compiler.pipeline.compiler import compile_schedule
+
+
+def test_floquet_sideband_matches_perturbation_theory(paper):
+    """Weak drive: resonance -> dressed f0-g1 minus the second-order Stark shift; coupling
+    -> the Schrieffer-Wolff g~ = g delta E / (sqrt2 D (D + delta))."""
+    q = paper.qubit("q0")
+    amp = 0.6
+    res = sideband_resonance(paper, "q0", (2, 0), (0, 1), amp, levels=(4, 6), steps=800)
+    base = transitions(paper, "q0", levels=(4, 6))
+    assert res.bare_frequency == pytest.approx(base.f0_g1, abs=1e-9)
+    shifted = ac_stark_transitions(paper, "q0", [("transmon", amp, base.f0_g1)], levels=(4, 6)).f0_g1
+    assert res.frequency == pytest.approx(shifted, abs=3e-4)  # GHz
+    d, delta = q.transmon.omega - q.resonator.omega, q.transmon.delta
+    sw = abs(q.g * delta * amp / (np.sqrt(2) * d * (d + delta)))
+    assert res.coupling == pytest.approx(sw, rel=0.1)
+
+
+def test_floquet_coupling_is_linear_in_amplitude(paper):
+    a = sideband_resonance(paper, "q0", (2, 0), (0, 1), 0.5, levels=(4, 6), steps=800).coupling
+    b = sideband_resonance(paper, "q0", (2, 0), (0, 1), 1.0, levels=(4, 6), steps=800).coupling
+    assert b / a == pytest.approx(2.0, rel=0.03)
+
+
+def test_undriven_floquet_transition_is_the_dressed_one(paper):
+    base = transitions(paper, "q0", levels=(4, 6))
+    f = stark_shifted_transition(paper, "q0", (2, 0), (1, 0), 1e-6, 9.3, levels=(4, 6), steps=600)
+    assert f == pytest.approx(base.ef, abs=1e-6)
+
+
+def test_lambda_couplings_beat_a_naive_choice():
+    kappa = 2 * np.pi * 0.01
+    c1, g, residual = lambda_couplings(kappa, 260.0, 0.5 * kappa)
+    assert 0 < residual < 5e-3 and 0 < g <= 0.5 * kappa + 1e-12 and c1 > 0
+    _, _, slow = lambda_couplings(kappa, 80.0, 0.5 * kappa)
+    assert slow > residual  # less time, more left behind
+
+
+def test_parametrisation_round_trip(paper):
+    s = compile_schedule(paper, DemolitionMeasure(qubit="q0"), created="x")
+    for block in s.timed.blocks:
+        if not block.pulses:
+            continue
+        p = StageParametrization(block.pulses, block.duration, paper.qubit("q0"))
+        events = p.events(p.x0())
+        for a, b in zip(events, block.pulses):
+            assert a.envelope.amplitude == pytest.approx(b.envelope.amplitude, abs=1e-12)
+            assert a.envelope.t0 == pytest.approx(b.envelope.t0, abs=1e-9)
+            assert a.envelope.t1 == pytest.approx(b.envelope.t1, abs=1e-9)
+            assert a.frequency == pytest.approx(b.frequency, abs=1e-12)
+        # every point of the box is a legal tone inside the window
+        for x in (np.zeros(p.size), np.ones(p.size), np.full(p.size, 0.37)):
+            for e in p.events(x):
+                assert 3 * e.envelope.t_rise <= e.envelope.t0 + 1e-9
+                assert e.envelope.t0 < e.envelope.t1 <= block.duration - 3 * e.envelope.t_rise + 1e-9
+
+
+def test_store_round_trip_and_key(tmp_path, paper):
+    s = compile_schedule(paper, DemolitionMeasure(qubit="q0"), created="x")
+    pulses = s.timed.blocks[-1].pulses
+    key = calibration_key(paper.spec_hash(), "q0", "qubit_reset", {})
+    assert key != calibration_key(paper.spec_hash(), "q0", "qubit_reset", {"duration": 200.0})
+    store = CalibrationStore([tmp_path])
+    record = CalibrationRecord(key, paper.spec_hash(), "q0", "qubit_reset", 300.0, pulses, {"c1": 0.01})
+    store.save(record)
+    again = store.load(key)
+    assert again.pulses == pulses and again.figures == {"c1": 0.01}
+    assert store.load("0" * 64) is None
+    (tmp_path / ("1" * 64 + ".json")).write_text(json.dumps({"key": "x"}))
+    with pytest.raises(DemolError, match="corrupt calibration record"):
+        store.load("1" * 64)
+
+
+def test_paper_compiles_from_the_shipped_calibration(paper):
+    s = compile_schedule(paper, DemolitionMeasure(qubit="q0"), created="x")
+    assert "qubit_reset=" in s.provenance.calibration and "leakage_removal=" in s.provenance.calibration
+    for stage in ("qubit_reset", "leakage_removal"):
+        key = calibration_key(paper.spec_hash(), "q0", stage, {})
+        assert (SHIPPED_DIR / f"{key}.json").exists()
+
+
+def test_changed_device_is_not_calibrated_silently(paper):
+    other = paper.model_copy(update={"name": "other"})
+    s = compile_schedule(other, DemolitionMeasure(qubit="q0"), created="x")
+    assert s.provenance.calibration is None

@@ -1,0 +1,70 @@
+"""`demol verify` end to end on a short schedule at a small truncation: every report key,
+every figure, and the numbers equal those of `demol simulate` and `demol readout`."""
+
+import json
+
+import pytest
+
+from demol_compiler.cli import main
+from demol_compiler.model.instruction import DemolitionMeasure
+from demol_compiler.pipeline.compiler import compile_schedule
+from demol_compiler.schedule import save_schedule
+
+LEVELS = "3,6"
+SHOTS = "16"
+
+
+@pytest.fixture(scope="module")
+def verified(tmp_path_factory, paper):
+    d = tmp_path_factory.mktemp("verify")
+    options = {
+        "readout_reset": {"duration": 40.0, "t_rise": 2.0, "photons": 1.0},
+        "gap1": {"duration": 4.0},
+        "leakage_removal": {"duration": 30.0, "t_rise": 2.0},
+        "gap2": {"duration": 4.0},
+        "qubit_reset": {"duration": 30.0, "t_rise": 2.0},
+    }
+    spec = paper.model_copy(update={"pipeline": paper.pipeline.model_copy(update={"options": options})})
+    schedule = compile_schedule(spec, DemolitionMeasure(qubit="q0"), created="2000-01-01T00:00:00Z")
+    path = d / "short.h5"
+    save_schedule(schedule, path)
+    assert main(["verify", str(path), "--levels", LEVELS, "--shots", SHOTS, "--seed", "3", "--quiet",
+                 "--out", str(d / "report.json"), "--plots", str(d / "plots")]) == 0
+    return d, path, json.loads((d / "report.json").read_text())
+
+
+def test_report_has_every_key(verified):
+    _, _, r = verified
+    for key in ("duration_ns", "reset_fidelity", "stages", "readout", "levels", "integration_error", "speedup_vs_passive"):
+        assert key in r
+    assert set(r["reset_fidelity"]) == {"g", "e", "e+0.1f"}
+    assert set(r["stages"]["readout_reset"]["resonator_reset_fidelity"]) == {"g", "e"}
+    assert r["stages"]["readout_reset"]["max_iq_separation"] > 0
+    assert 0 <= r["stages"]["leakage_removal"]["fidelity"] <= 1
+    assert set(r["stages"]["qubit_reset"]) == {"g", "e"}
+    assert set(r["readout"]) >= {"snr", "fidelity", "assignment_fidelity", "shots", "eta"}
+    assert r["levels"] == [3, 6] and r["readout"]["shots"] == 16
+
+
+def test_every_figure_and_the_html_page(verified):
+    d, _, _ = verified
+    names = ("envelopes", "spectrum", "iq_trajectories", "populations", "photon_distributions", "readout")
+    for name in names:
+        png = d / "plots" / f"{name}.png"
+        assert png.exists() and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    page = (d / "plots" / "report.html").read_text()
+    assert page.count("data:image/png;base64,") == len(names) and "reset_fidelity.e" in page
+
+
+def test_numbers_equal_simulate_and_readout(verified):
+    d, path, r = verified
+    out = d / "sim.json"
+    assert main(["simulate", str(path), "--initial", "g,e,e+0.1f", "--levels", LEVELS, "--quiet", "--out", str(out)]) == 0
+    sim = json.loads(out.read_text())
+    for k, label in enumerate(sim["labels"]):
+        assert r["reset_fidelity"][label] == sim["populations"][k][-1][0]
+    out = d / "ro.json"
+    assert main(["readout", str(path), "--shots", SHOTS, "--seed", "3", "--levels", LEVELS, "--quiet", "--out", str(out)]) == 0
+    ro = json.loads(out.read_text())
+    for key in ("snr", "fidelity", "assignment_fidelity"):
+        assert r["readout"][key] == ro[key]
