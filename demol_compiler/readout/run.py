@@ -16,7 +16,8 @@ __all__ = ["ReadoutResult", "run_readout", "initial_state"]
 class ReadoutResult:
     """Outcome of `run_readout`. Scalars describe the end of the window; `stats` holds
     the integrated signals S_g, S_e (shots_per_state, bins) and the weights; `times` the
-    record-bin end times (ns, schedule time)."""
+    record-bin end times (ns, schedule time); mean_signal_* the trajectory mean of the
+    noise-free record sqrt(eta kappa_r) <a_r> per bin (heterodyne, complex; I + iQ)."""
 
     snr: float
     fidelity: float
@@ -72,6 +73,8 @@ class ReadoutResult:
             "assignment_fidelity_definition": "1 - P(e|g) - P(g|e) at the optimal threshold",
             "snr_trace": [float(x) for x in self.stats.snr_trace],
             "times": [float(x) for x in self.times],
+            "mean_signal_g": [[float(z.real), float(z.imag)] for z in self.mean_signal_g],
+            "mean_signal_e": [[float(z.real), float(z.imag)] for z in self.mean_signal_e],
         }
 
 
