@@ -88,8 +88,9 @@ def test_store_round_trip_and_key(tmp_path, paper):
 def test_paper_compiles_from_the_shipped_calibration(paper):
     s = compile_schedule(paper, DemolitionMeasure(qubit="q0"), created="x")
     assert "qubit_reset=" in s.provenance.calibration and "leakage_removal=" in s.provenance.calibration
+    windows = {b.name: b.duration for b in s.timed.blocks}
     for stage in ("qubit_reset", "leakage_removal"):
-        key = calibration_key(paper.spec_hash(), "q0", stage, {})
+        key = calibration_key(paper.spec_hash(), "q0", stage, {"window_ns": windows[stage]})
         assert (SHIPPED_DIR / f"{key}.json").exists()
 
 

@@ -3,18 +3,22 @@ the couplings, Floquet calibration of the drive amplitudes and resonance frequen
 
 Stage III (qubit reset) is the Lambda chain |e,0> -(ef tone, coupling c1 = E_ef/sqrt2)-
 |f,0> -(swap tone, g~)- |g,1> -(kappa_r)-> |g,0>. The couplings (c1, g~) are chosen to
-minimise the population left in the chain after the flat top, in the non-Hermitian
-three-level model H = [[0, c1, 0], [c1, 0, g~], [0, g~, -i kappa/2]]. The swap amplitude
-that gives g~ and its resonance frequency come from the Floquet analysis of the full
+minimise the population left in the chain after the flat top, in a four-level Lindblad
+model of the chain: |g,1> decays at kappa_r into |g,0> and dephases at gamma_r/2 (the
+resonator's (gamma/2) D[n], which damps the f0-g1 coherence as strongly as kappa does).
+The swap amplitude that gives g~ and its resonance frequency come from the Floquet analysis of the full
 drift Hamiltonian (`physics.floquet`, no RWA: Stark and Bloch-Siegert shifts included); the
 ef tone sits at the ef transition as Stark-shifted by the swap tone (centre of the f0/g1
 doublet).
 
-Stage II (leakage removal) drives |f,0> -> |g,1> (tone 'swap') and |f,1> -> |g,2> (tone
-'leak'); each coupling is set to critical damping of its two-level swap into the decaying
-resonator state (g~ = kappa/4 for g,1 decaying at kappa; sqrt2 g~ = 2 kappa/4 for g,2),
-amplitudes and resonances from Floquet, and each resonance corrected by the other tone's
-second-order Stark shift.
+Stage II (leakage removal) drives |f,0> -> |g,1> with one strong tone ('swap'); residual
+photons with the qubit in f (|f,n>) decay to |f,0> at n kappa_r well within the window, and
+the strong tone also drives |f,n> -> |g,n+1> off-resonantly (its coupling sqrt(n+1) g~ is
+comparable to the photon-number shift of the resonance). The coupling minimises the |f,0>
+population left after the flat top in the one-link chain model (g,1 decays at kappa and
+dephases at gamma/2); amplitude and resonance from Floquet. A second tone at f1-g2, as the
+paper uses, measured worse here: at these amplitudes the two nearby strong tones beat and
+drive f -> e (5 x 10 lab-frame check: P_g + P_e = 0.85 from |f> with photons).
 """
 
 from __future__ import annotations
@@ -26,32 +30,76 @@ from scipy.linalg import expm
 from scipy.optimize import minimize
 
 from ..model.device import DeviceSpec
-from ..model.schedule import PulseEvent
 from ..physics.floquet import sideband_resonance, stark_shifted_transition
-from ..physics.spectrum import ac_stark_transitions, transitions
 from ..physics.sideband import sideband_amplitude
 from ..pulses.builders import EDGE_RISES, flat_top_tone
 
-__all__ = ["FLOQUET_LEVELS", "lambda_couplings", "sideband_tone_amplitude", "design_qubit_reset", "design_leakage_removal"]
+__all__ = [
+    "FLOQUET_LEVELS", "G_MAX_FRACTION", "chain_residual", "lambda_couplings", "swap_coupling",
+    "sideband_tone_amplitude", "design_qubit_reset", "design_leakage_removal",
+]
 
-FLOQUET_LEVELS = (4, 8)
+FLOQUET_LEVELS = (5, 8)
+#: Sideband couplings are capped at this fraction of kappa_r: stronger ones need drives
+#: (E > ~5 rad/ns) whose Floquet resonances stop being truncation-converged and isolated.
+G_MAX_FRACTION = 0.6  # resonances converged to ~0.1 MHz against (6, 8) at E ~ 4.6 rad/ns
 
 
-def lambda_couplings(kappa: float, duration: float, g_max: float) -> tuple[float, float, float]:
-    """(c1, g~, residual) minimising the population left in the Lambda chain after
-    `duration` ns from |e,0>, with g~ <= g_max (rad/ns)."""
-    def residual(p):
+def _chain_liouvillian(couplings: list[float], decay: float, dephasing: float) -> np.ndarray:
+    """Liouvillian (column-stacked rho) of a chain |0> - c_0 - |1> - ... - |n> whose last
+    state decays at `decay` into an extra sink state and dephases at `dephasing` (the
+    resonator's (gamma/2) D[n] on a one-photon state). Dimension n + 2 (sink last)."""
+    n = len(couplings) + 2
+    h = np.zeros((n, n))
+    for k, c in enumerate(couplings):
+        h[k, k + 1] = h[k + 1, k] = c
+    last, sink = n - 2, n - 1
+    jumps = [np.sqrt(decay) * np.outer(np.eye(n)[sink], np.eye(n)[last]),
+             np.sqrt(dephasing) * np.outer(np.eye(n)[last], np.eye(n)[last])]
+    eye = np.eye(n)
+    lv = -1j * (np.kron(eye, h) - np.kron(h.T, eye))
+    for j in jumps:
+        jd = j.conj().T @ j
+        lv += np.kron(j.conj(), j) - 0.5 * (np.kron(eye, jd) + np.kron(jd.T, eye))
+    return lv
+
+
+def chain_residual(couplings: list[float], decay: float, dephasing: float, duration: float) -> float:
+    """Population not in the sink after `duration` ns, starting in the first chain state."""
+    lv = _chain_liouvillian(couplings, decay, dephasing)
+    n = len(couplings) + 2
+    rho0 = np.zeros((n, n))
+    rho0[0, 0] = 1.0
+    rho = (expm(lv * duration) @ rho0.reshape(-1, order="F")).reshape(n, n, order="F")
+    return float(1.0 - rho[-1, -1].real)
+
+
+def lambda_couplings(kappa: float, duration: float, g_max: float, gamma: float = 0.0) -> tuple[float, float, float]:
+    """(c1, g~, residual) minimising the population left in the Lambda chain e0 - f0 - g1
+    after `duration` ns from |e,0>, with g~ <= g_max (rad/ns); g1 decays at kappa into g0
+    and dephases with the resonator's gamma/2."""
+    def cost(p):
         c1, g = np.abs(p)
-        g = min(g, g_max)
-        h = np.array([[0, c1, 0], [c1, 0, g], [0, g, -0.5j * kappa]])
-        psi = expm(-1j * h * duration) @ np.array([1.0, 0.0, 0.0])
-        return float(np.log(np.sum(np.abs(psi) ** 2) + 1e-300))
+        return float(np.log(chain_residual([c1, min(g, g_max)], kappa, 0.5 * gamma, duration) + 1e-300))
 
-    starts = [(0.3 * kappa, 0.4 * kappa), (0.15 * kappa, 0.3 * kappa), (0.5 * kappa, 0.6 * kappa)]
-    best = min((minimize(residual, s, method="Nelder-Mead", options={"xatol": 1e-7, "fatol": 1e-9}) for s in starts),
+    starts = [(0.3 * kappa, 0.4 * kappa), (0.15 * kappa, 0.3 * kappa), (0.5 * kappa, 0.6 * kappa), (0.3 * kappa, 1.0 * kappa)]
+    best = min((minimize(cost, s, method="Nelder-Mead", options={"xatol": 1e-7, "fatol": 1e-9}) for s in starts),
                key=lambda r: r.fun)
     c1, g = np.abs(best.x)
     return float(c1), float(min(g, g_max)), float(math.exp(best.fun))
+
+
+def swap_coupling(kappa: float, duration: float, g_max: float, gamma: float = 0.0, photons: int = 1) -> tuple[float, float]:
+    """(g~, residual): the sideband coupling of |f,n-1> <-> |g,n> (resonator state with
+    `photons` = n, decaying at n kappa, dephasing at n^2 gamma/2) that empties |f,n-1>
+    fastest within `duration`; g~ here is the coupling of the n-photon pair."""
+    def cost(p):
+        g = min(abs(p[0]), g_max)
+        return float(np.log(chain_residual([g], photons * kappa, 0.5 * gamma * photons**2, duration) + 1e-300))
+
+    best = min((minimize(cost, [f * kappa], method="Nelder-Mead", options={"xatol": 1e-8, "fatol": 1e-10})
+                for f in (0.25, 0.5, 1.0)), key=lambda r: r.fun)
+    return float(min(abs(best.x[0]), g_max)), float(math.exp(best.fun))
 
 
 def sideband_tone_amplitude(device: DeviceSpec, qubit: str, upper, lower, coupling: float, levels=FLOQUET_LEVELS):
@@ -65,12 +113,17 @@ def sideband_tone_amplitude(device: DeviceSpec, qubit: str, upper, lower, coupli
     return amp, sideband_resonance(device, qubit, upper, lower, amp, levels=levels)
 
 
-def design_qubit_reset(device: DeviceSpec, qubit: str, *, duration: float, t_rise: float, g_max_fraction: float = 0.5):
+def _effective_length(duration: float, t_rise: float) -> float:
+    """Flat-top length plus ~sqrt(pi) t_rise for the two erf ramps (ns)."""
+    return duration - 2 * EDGE_RISES * t_rise + math.sqrt(math.pi) * t_rise
+
+
+def design_qubit_reset(device: DeviceSpec, qubit: str, *, duration: float, t_rise: float, g_max_fraction: float = G_MAX_FRACTION):
     """Calibrated 'ef' and 'swap' tones of Stage III and a dict of what was found."""
     q = device.qubit(qubit)
-    kappa = q.resonator.kappa
-    flat = duration - 2 * EDGE_RISES * t_rise + math.sqrt(math.pi) * t_rise  # erf ramps count ~sqrt(pi) t_rise
-    c1, g, residual = lambda_couplings(kappa, flat, g_max_fraction * kappa)
+    kappa, gamma = q.resonator.kappa, q.resonator.gamma
+    flat = _effective_length(duration, t_rise)
+    c1, g, residual = lambda_couplings(kappa, flat, g_max_fraction * kappa, gamma)
     amp_swap, swap = sideband_tone_amplitude(device, qubit, (2, 0), (0, 1), g)
     f_ef = stark_shifted_transition(device, qubit, (2, 0), (1, 0), amp_swap, swap.frequency,
                                     partners=((0, 1),), levels=FLOQUET_LEVELS)
@@ -85,21 +138,15 @@ def design_qubit_reset(device: DeviceSpec, qubit: str, *, duration: float, t_ris
     return pulses, info
 
 
-def design_leakage_removal(device: DeviceSpec, qubit: str, *, duration: float, t_rise: float):
-    """Calibrated 'swap' (f0-g1) and 'leak' (f1-g2) tones of Stage II and what was found."""
+def design_leakage_removal(device: DeviceSpec, qubit: str, *, duration: float, t_rise: float,
+                           g_max_fraction: float = G_MAX_FRACTION):
+    """Calibrated Stage II tone ('swap', f0-g1) and a dict of what was found."""
     q = device.qubit(qubit)
-    kappa = q.resonator.kappa
-    amp_a, res_a = sideband_tone_amplitude(device, qubit, (2, 0), (0, 1), 0.25 * kappa)
-    amp_b, res_b = sideband_tone_amplitude(device, qubit, (2, 1), (0, 2), 0.5 * kappa / math.sqrt(2.0))
-    base = transitions(device, qubit)
-    cross_a = ac_stark_transitions(device, qubit, [("transmon", amp_b, res_b.frequency)]).f0_g1 - base.f0_g1
-    cross_b = ac_stark_transitions(device, qubit, [("transmon", amp_a, res_a.frequency)]).f1_g2 - base.f1_g2
+    kappa, gamma = q.resonator.kappa, q.resonator.gamma
+    flat = _effective_length(duration, t_rise)
+    g, residual = swap_coupling(kappa, flat, g_max_fraction * kappa, gamma, photons=1)
+    amp, res = sideband_tone_amplitude(device, qubit, (2, 0), (0, 1), g)
     line = q.line_for("transmon")[0]
-    pulses = (
-        flat_top_tone(line, "swap", amp_a, duration, res_a.frequency + cross_a, t_rise),
-        flat_top_tone(line, "leak", amp_b, duration, res_b.frequency + cross_b, t_rise),
-    )
-    info = {"g_swap": res_a.coupling, "g_leak": res_b.coupling, "swap_frequency": pulses[0].frequency,
-            "leak_frequency": pulses[1].frequency, "amp_swap": amp_a, "amp_leak": amp_b,
-            "cross_shift_swap": cross_a, "cross_shift_leak": cross_b}
+    pulses = (flat_top_tone(line, "swap", amp, duration, res.frequency, t_rise),)
+    info = {"g_swap": res.coupling, "model_residual": residual, "swap_frequency": res.frequency, "amp_swap": amp}
     return pulses, info

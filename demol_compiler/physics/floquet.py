@@ -77,10 +77,12 @@ def sideband_resonance(device: DeviceSpec, qubit: str, upper: tuple[int, int], l
                        amplitude: float, *, target: str = "transmon", levels=(4, 8), span: float = 0.02,
                        steps: int = 1200) -> FloquetResonance:
     """Drive frequency (GHz) and coupling g~ (rad/ns) of the one-photon resonance upper <-> lower
-    (e.g. (2, 0) <-> (0, 1), the f0-g1 sideband) for a tone of envelope `amplitude` on `target`."""
+    (e.g. (2, 0) <-> (0, 1), the f0-g1 sideband) for a tone of envelope `amplitude` on `target`.
+    The search is centred on the second-order Stark-shifted frequency, +/- `span` GHz."""
     h0, x, spec = _setup(device, qubit, levels, target)
     ia, ib = spec.index(*upper), spec.index(*lower)
     f_bare = (h0[ia, ia] - h0[ib, ib]).real / TWO_PI
+    centre = _perturbative_frequency(spec, x, upper, lower, amplitude, f_bare)
 
     def splitting(f: float) -> float:
         omega = TWO_PI * f
@@ -89,12 +91,25 @@ def sideband_resonance(device: DeviceSpec, qubit: str, upper: tuple[int, int], l
         pair = np.argsort(weight)[-2:]
         return abs(_fold(eps[pair[0]] - eps[pair[1]], omega))
 
-    grid = f_bare + np.linspace(-span, span, 21)
+    grid = centre + np.linspace(-span, span, 21)
     values = [splitting(f) for f in grid]
     k = int(np.argmin(values))
     lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, len(grid) - 1)]
     res = minimize_scalar(splitting, bounds=(lo, hi), method="bounded", options={"xatol": 1e-7})
     return FloquetResonance(float(res.x), 0.5 * float(res.fun), amplitude, float(f_bare))
+
+
+def _perturbative_frequency(spec, x, upper, lower, amplitude: float, f_bare: float) -> float:
+    """f_bare shifted by the second-order Stark shifts of a tone at f_bare (GHz)."""
+    e = spec.energies
+    w = TWO_PI * f_bare
+    diff = e[:, None] - e[None, :]
+    cut = TWO_PI * 0.005
+    with np.errstate(divide="ignore"):
+        plus = np.where(np.abs(diff + w) > cut, 1.0 / (diff + w), 0.0)
+        minus = np.where(np.abs(diff - w) > cut, 1.0 / (diff - w), 0.0)
+    shifts = (0.5 * amplitude) ** 2 * np.sum(np.abs(x) ** 2 * (plus + minus), axis=1)
+    return f_bare + (shifts[spec.index(*upper)] - shifts[spec.index(*lower)]) / TWO_PI
 
 
 def stark_shifted_transition(device: DeviceSpec, qubit: str, upper: tuple[int, int], lower: tuple[int, int],

@@ -48,20 +48,18 @@ class CompileContext:
         """Name of the line driving 'transmon' or 'resonator'."""
         return self.qubit.line_for(target)[0]
 
-    def calibration_key(self) -> str:
-        """Store key of the current pass's calibration (device, qubit, stage, options)."""
-        return calibration_key(self.device.spec_hash(), self.qubit_name, self.current_pass,
-                               self.options.get(self.current_pass, {}))
+    def calibration_key(self, duration: float) -> str:
+        """Store key of the current pass's calibration (device, qubit, stage, options, window)."""
+        options = {**self.options.get(self.current_pass, {}), "window_ns": duration}
+        return calibration_key(self.device.spec_hash(), self.qubit_name, self.current_pass, options)
 
     def calibrated(self, design, duration: float):
         """The current stage's tones: from the calibration store if a record exists; else,
         with `calibrate`, from `design()` -> (pulses, info), saved to the store; else None
         (the caller then uses its uncalibrated design)."""
-        key = self.calibration_key()
+        key = self.calibration_key(duration)
         record = self.store.load(key)
         if record is not None:
-            if abs(record.duration - duration) > 1e-9:
-                raise PipelineError(f"calibration {key[:12]} of stage {self.current_pass} is for a {record.duration} ns window, not {duration} ns")
             self.used_calibrations[self.current_pass] = key
             return record.pulses
         if not self.calibrate:

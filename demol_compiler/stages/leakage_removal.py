@@ -20,7 +20,7 @@ OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: unca
 
 
 def build(ctx) -> StageBlock:
-    window = ctx.option("duration", 250.0)
+    window = ctx.option("duration", 200.0)
     t_rise = ctx.option("t_rise", 8.0)
     calibrated = ctx.calibrated(
         lambda: design_leakage_removal(ctx.device, ctx.qubit_name, duration=window, t_rise=t_rise), window

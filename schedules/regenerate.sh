@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# Regenerates the shipped paper schedules and their verification report (lab frame, 5 x 25,
+# 600 SME shots). The compile takes seconds (shipped calibration); the verification is long
+# (tens of minutes on 2 cores). Run from the repository root: bash schedules/regenerate.sh
+set -euo pipefail
+cd "$(dirname "$0")/.."
+demol compile paper --qubit q0 --out schedules/paper_q0.json
+demol compile paper --qubit q0 --out schedules/paper_q0.h5
+demol verify schedules/paper_q0.h5 --shots 600 --eta 1.0 --out schedules/paper_q0.verify.json --plots schedules/paper_q0_plots
+demol readout schedules/paper_q0.h5 --shots 600 --eta 0.5 --out schedules/paper_q0.readout_eta0.5.json
