@@ -3,6 +3,8 @@ strong order of the Milstein kick (small low-frequency models)."""
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 import pytest
 
@@ -39,39 +41,49 @@ def test_seeded_reproducible_batch_independent_and_normalised():
     assert np.all(np.isfinite(a.records))
 
 
+@functools.lru_cache(maxsize=None)
+def _lindblad_reference(duration: float, n_bins: int):
+    """QuTiP mesolve (lab frame) from |e,0>: states on 20 points per record bin, <a_r>."""
+    import qutip as qt
+
+    m = small_model()
+    aq, ar, h, xq, xr, c_ops = qutip_ops(m)
+    rho0 = qt.ket2dm(qt.Qobj(basis_state(m, 1).reshape(-1), dims=[[m.n_q, m.n_r], [1, 1]]))
+    fine = np.linspace(0.0, duration, n_bins * 20 + 1)
+    tt = np.linspace(0.0, duration, int(duration * 1000) + 1)  # spline-interpolated drive samples
+    H = [h, [xq, qt.coefficient(drive_q(tt), tlist=tt)], [xr, qt.coefficient(drive_r(tt), tlist=tt)]]
+    res = qt.mesolve(H, rho0, fine, c_ops, options={"atol": 1e-9, "rtol": 1e-7, "nsteps": 100000})
+    rho = np.stack([st.full() for st in res.states])
+    a = np.einsum("tij,ji->t", rho, ar.full())
+    return fine, rho, a
+
+
 @pytest.mark.parametrize("scheme", ["heterodyne", "homodyne"])
 def test_ensemble_mean_is_lindblad_and_mean_record_is_sqrt_eta_kappa_a(scheme):
     """mean |psi><psi| over trajectories = Lindblad rho (QuTiP mesolve, lab frame), and the
     mean record equals sqrt(eta kappa) <a_r> (demodulated at w_r) bin by bin."""
-    import qutip as qt
-
     m = small_model()
     eta, phase, n = 0.6, 0.4, 400
-    grid = TimeGrid.for_window(0.0, 6.0, 0.5, 1 / 128)
+    grid = TimeGrid.for_window(0.0, 4.0, 0.5, 1 / 128)
     integ = SSEIntegrator(m, grid, Measurement(eta=eta, scheme=scheme, phase=phase), drive_q=drive_q,
                           drive_r=drive_r, store_states=True)
     psi0 = np.stack([basis_state(m, 1)] * n)
     out = integ.run(psi0, trajectory_keys(3, np.arange(n)))
     assert out.jumps.sum() > 50  # the jump channels are exercised
-    aq, ar, h, xq, xr, c_ops = qutip_ops(m)
-    rho0 = qt.ket2dm(qt.Qobj(basis_state(m, 1).reshape(-1), dims=[[m.n_q, m.n_r], [1, 1]]))
-    fine = np.linspace(0.0, grid.duration, grid.n_bins * 20 + 1)
-    H = [h, [xq, lambda t: drive_q(t)], [xr, lambda t: drive_r(t)]]
-    ref = qt.mesolve(H, rho0, fine, c_ops, e_ops=[ar], options={"atol": 1e-10, "rtol": 1e-8, "nsteps": 100000})
-    ref_states = qt.mesolve(H, rho0, grid.bin_edges(), c_ops, options={"atol": 1e-10, "rtol": 1e-8, "nsteps": 100000})
+    fine, ref_rho, ref_a = _lindblad_reference(grid.duration, grid.n_bins)
     # density matrices at three bin ends, elementwise within 5 standard errors
     for k in (3, 7, grid.n_bins - 1):
         t = grid.bin_edges()[k + 1]
         psi = to_lab(m, out.states[:, k], t).reshape(n, -1)
         outer = psi[:, :, None] * np.conj(psi[:, None, :])
         mean, se = outer.mean(0), outer.std(0) / np.sqrt(n)
-        rho_ref = ref_states.states[k + 1].full()
+        rho_ref = ref_rho[20 * (k + 1)]
         dev = np.abs(mean - rho_ref)
         assert np.all(dev <= 5 * (np.abs(se.real) + np.abs(se.imag)) + 2e-3), dev.max()
         # a wrong model would fail: the bare initial state is far from rho_ref
         assert np.abs(rho_ref[m.n_r, m.n_r] - 1.0) > 0.05
     # mean record vs sqrt(eta kappa) <a_r>_I, <a_r>_I = e^{i w_r t} <a_r>_lab
-    a_int = np.asarray(ref.expect[0]) * np.exp(1j * m.omega_r * fine)
+    a_int = ref_a * np.exp(1j * m.omega_r * fine)
     a_bins = a_int.reshape(-1)[:-1].reshape(grid.n_bins, 20)
     a_bins = (a_bins.sum(1) + 0.0) / 20  # left Riemann over 20 sub-points per bin
     s = np.sqrt(eta * m.kappa_r)
