@@ -90,7 +90,7 @@ def test_paper_compiles_from_the_shipped_calibration(paper):
     assert "qubit_reset=" in s.provenance.calibration and "leakage_removal=" in s.provenance.calibration
     windows = {b.name: b.duration for b in s.timed.blocks}
     for stage in ("qubit_reset", "leakage_removal"):
-        key = calibration_key(paper.spec_hash(), "q0", stage, {"window_ns": windows[stage]})
+        key = calibration_key(paper.spec_hash(), "q0", stage, {"t_rise": 4.0, "window_ns": windows[stage]})
         assert (SHIPPED_DIR / f"{key}.json").exists()
 
 

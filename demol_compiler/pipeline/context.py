@@ -48,16 +48,17 @@ class CompileContext:
         """Name of the line driving 'transmon' or 'resonator'."""
         return self.qubit.line_for(target)[0]
 
-    def calibration_key(self, duration: float) -> str:
-        """Store key of the current pass's calibration (device, qubit, stage, options, window)."""
-        options = {**self.options.get(self.current_pass, {}), "window_ns": duration}
+    def calibration_key(self, duration: float, params: dict | None = None) -> str:
+        """Store key of the current pass's calibration: device, qubit, stage, its options,
+        its window (ns) and the design parameters `params` it was made with."""
+        options = {**self.options.get(self.current_pass, {}), **(params or {}), "window_ns": duration}
         return calibration_key(self.device.spec_hash(), self.qubit_name, self.current_pass, options)
 
-    def calibrated(self, design, duration: float):
+    def calibrated(self, design, duration: float, params: dict | None = None):
         """The current stage's tones: from the calibration store if a record exists; else,
         with `calibrate`, from `design()` -> (pulses, info), saved to the store; else None
         (the caller then uses its uncalibrated design)."""
-        key = self.calibration_key(duration)
+        key = self.calibration_key(duration, params)
         record = self.store.load(key)
         if record is not None:
             self.used_calibrations[self.current_pass] = key

@@ -21,9 +21,9 @@ OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: unca
 
 def build(ctx) -> StageBlock:
     window = ctx.option("duration", 200.0)
-    t_rise = ctx.option("t_rise", 8.0)
+    t_rise = ctx.option("t_rise", 4.0)
     calibrated = ctx.calibrated(
-        lambda: design_leakage_removal(ctx.device, ctx.qubit_name, duration=window, t_rise=t_rise), window
+        lambda: design_leakage_removal(ctx.device, ctx.qubit_name, duration=window, t_rise=t_rise), window, {"t_rise": t_rise}
     )
     if calibrated is not None:
         return StageBlock(name="leakage_removal", duration=window, pulses=calibrated)
