@@ -174,10 +174,6 @@ def _x_act(v, c, axis: int):
     return (lo[0] + hi[0], lo[1] + hi[1])
 
 
-def _norm2(v):
-    return jnp.sum(v[0] ** 2 + v[1] ** 2)
-
-
 def _axpy(a, x, y):
     """y + a x for real scalar a."""
     return (y[0] + a * x[0], y[1] + a * x[1])
