@@ -13,7 +13,8 @@ def test_drift_is_real_symmetric_and_banded(paper):
     h = drift_hamiltonian(paper, "q0")
     assert h.shape == (125, 125) and np.allclose(h, h.T)
     offsets = {j - i for i, j in zip(*np.nonzero(h))}
-    assert offsets == {0, 1, -1, 24, -24, 26, -26} - {1, -1} | {24, -24, 26, -26} or offsets <= {0, 24, -24, 26, -26}
+    # diagonal bare energies plus g X_q X_r: (n_q +- 1, n_r +- 1) is offset +-N_r +- 1
+    assert offsets == {0, 24, -24, 26, -26}
 
 
 def test_labels_are_a_permutation(paper):
