@@ -98,3 +98,53 @@ def test_changed_device_is_not_calibrated_silently(paper):
     other = paper.model_copy(update={"name": "other"})
     s = compile_schedule(other, DemolitionMeasure(qubit="q0"), created="x")
     assert s.provenance.calibration is None
+
+
+def test_lbfgs_lowers_a_stage_cost_and_resumes(tmp_path, paper):
+    """The gradient machinery end to end on a tiny problem: a 20 ns swap-only stage at 3 x 4
+    levels, two free coordinates; L-BFGS-B lowers the cost, checkpoints, and resumes."""
+    import jax.numpy as jnp
+
+    from demol_compiler.calibration.costs import population_cost
+    from demol_compiler.calibration.ensembles import ket
+    from demol_compiler.calibration.optimize import optimise
+    from demol_compiler.calibration.parametrize import ToneBounds
+    from demol_compiler.pulses.builders import flat_top_tone
+    from demol_compiler.simulation import build_model
+
+    model = build_model(paper, "q0", (3, 4))
+    f0g1 = transitions(paper, "q0", levels=(3, 4)).f0_g1
+    tone = flat_top_tone("q0.xy", "swap", 2.0, 20.0, f0g1 - 0.004, 1.0)
+    param = StageParametrization((tone,), 20.0, paper.qubit("q0"),
+                                 {"swap": ToneBounds(a_max=8.0, df=0.01, free=("amplitude", "detuning"))})
+    f0 = ket(model, 2, 0)
+    cost = population_cost(param, model, {"transmon": "q0.xy"}, np.outer(f0, f0.conj())[None], (0, 1),
+                           dt=0.01, labels=("f",))
+    x0 = param.x0()
+    assert cost.describe(x0)["cost"] == pytest.approx(float(cost.fn(jnp.asarray(x0))), abs=1e-12)
+    checkpoint = tmp_path / "ck.json"
+    first = optimise(cost, maxiter=3, checkpoint=checkpoint, progress=False)
+    assert first.cost < first.initial_cost and checkpoint.exists()
+    again = optimise(cost, maxiter=1, checkpoint=checkpoint, progress=False)
+    assert again.initial_cost == pytest.approx(first.cost, rel=1e-9)  # resumed from the checkpoint
+
+
+def test_readout_reset_cost_is_the_papers_c_one(paper):
+    """C_I = 1 - Phi_readout (w_g F_g + w_e F_e), with F the root fidelity to |s,0>."""
+    import jax.numpy as jnp
+
+    from demol_compiler.calibration.costs import readout_reset_cost
+    from demol_compiler.pulses.builders import flat_top_tone
+    from demol_compiler.simulation import build_model
+
+    model = build_model(paper, "q0", (3, 5))
+    tr = transitions(paper, "q0", levels=(3, 5))
+    tone = flat_top_tone("q0.ro", "QR", 0.3, 12.0, tr.readout, 1.0)
+    param = StageParametrization((tone,), 12.0, paper.qubit("q0"))
+    cost = readout_reset_cost(param, model, {"resonator": "q0.ro"}, dt=0.01, d0=0.5, w_g=0.7)
+    d = cost.describe(param.x0())
+    expected = 1 - d["phi_readout"] * (0.7 * d["resonator_reset_fidelity_g"] + 0.3 * d["resonator_reset_fidelity_e"])
+    assert d["cost"] == pytest.approx(expected, abs=1e-12)
+    assert float(cost.fn(jnp.asarray(param.x0()))) == pytest.approx(d["cost"], abs=1e-10)
+    assert 0 < d["phi_readout"] < 1 and d["max_iq_separation"] > 0
+    assert 0.5 < d["resonator_reset_fidelity_g"] < 1.0  # a drive that ends mid-ring-down leaves photons
