@@ -43,7 +43,7 @@ def _cavity_response(envelope: np.ndarray, dt: float, detuning: float, damping: 
 
 def design(qubit, transitions, *, window: float, photons: float, t_rise: float, split: float, w_g: float,
            regularisation: float = 1e-3):
-    """QR, RR1, RR2 tones on the resonator line (see module docstring); returns PulseEvents."""
+    """QR, RR_g, RR_e tones on the resonator line (see module docstring); returns PulseEvents."""
     damping = 0.5 * qubit.resonator.kappa + 0.25 * qubit.resonator.gamma
     f_drive = transitions.readout
     line = qubit.line_for("resonator")[0]
