@@ -129,6 +129,16 @@ def _plugin_failure(p: PlannedPass, exc: Exception) -> PluginError:
     return PluginError(f"pass '{p.name}' of plugin {p.plugin.label} failed: {type(exc).__name__}: {detail}")
 
 
+def _build(p: PlannedPass, ctx: CompileContext):
+    """Call the pass; a plugin's own exception becomes a PluginError naming it."""
+    try:
+        return p.registration.build(ctx)
+    except DemolError:
+        raise
+    except Exception as exc:
+        raise _plugin_failure(p, exc) from None
+
+
 def run_stage(p: PlannedPass, ctx: CompileContext) -> StageBlock:
     """Run one stage pass; its block is checked and named after its slot."""
     ctx.current_pass = p.name
@@ -138,12 +148,7 @@ def run_stage(p: PlannedPass, ctx: CompileContext) -> StageBlock:
             f"unknown option(s) for stage '{p.name}': {', '.join(sorted(unknown))} "
             f"(known: {', '.join(p.registration.option_names) or 'none'})"
         )
-    try:
-        block = p.registration.build(ctx)
-    except DemolError:
-        raise
-    except Exception as exc:
-        raise _plugin_failure(p, exc) from None
+    block = _build(p, ctx)
     if not isinstance(block, StageBlock):
         raise PluginError(f"pass '{p.name}' of plugin {p.plugin.label} returned {type(block).__name__}, not a StageBlock")
     lines = set(ctx.qubit.lines)
@@ -156,12 +161,7 @@ def run_stage(p: PlannedPass, ctx: CompileContext) -> StageBlock:
 def run_lowering(p: PlannedPass, ctx: CompileContext) -> tuple[SampledLine, ...]:
     """Run the lowering pass over the finished timed schedule."""
     ctx.current_pass = p.name
-    try:
-        lines = p.registration.build(ctx)
-    except DemolError:
-        raise
-    except Exception as exc:
-        raise _plugin_failure(p, exc) from None
+    lines = _build(p, ctx)
     if not isinstance(lines, tuple) or not all(isinstance(x, SampledLine) for x in lines):
         raise PluginError(f"lowering pass '{p.name}' of plugin {p.plugin.label} must return a tuple of SampledLine")
     return lines
