@@ -8,6 +8,8 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from fuzz_strategies import document_paths, json_values
+
 from demol_compiler.conventions import TWO_PI, thermal_occupation
 from demol_compiler.errors import SpecError
 from demol_compiler.model.device import _BUILTIN_DIR, DeviceSpec, device_from_data, load_device
@@ -123,28 +125,14 @@ def test_spec_is_frozen(paper):
         paper.name = "other"
 
 
-_json_values = st.recursive(
-    st.none() | st.booleans() | st.integers(-10, 10**6) | st.floats(allow_nan=True) | st.text(max_size=5),
-    lambda children: st.lists(children, max_size=3) | st.dictionaries(st.text(max_size=5), children, max_size=3),
-    max_leaves=5,
-)
-
-
-def _paths(node, prefix=()):
-    yield prefix
-    if isinstance(node, dict):
-        for k, v in node.items():
-            yield from _paths(v, prefix + (k,))
-
-
 @settings(max_examples=150, deadline=None)
 @given(data=st.data())
 def test_parser_never_crashes_on_mutated_specs(data):
     """Any mutation of a valid spec is either a valid DeviceSpec or a one-line SpecError."""
     paper_data = yaml.safe_load((_BUILTIN_DIR / "paper.yaml").read_text())
-    paths = [p for p in _paths(paper_data) if p]
+    paths = [p for p in document_paths(paper_data) if p]
     path = data.draw(st.sampled_from(paths))
-    value = data.draw(_json_values | st.just(_DELETE))
+    value = data.draw(json_values | st.just(_DELETE))
     _set(paper_data, path, value)
     try:
         spec = device_from_data(paper_data, "fuzz.yaml")

@@ -23,6 +23,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra import numpy as hnp
 
+from fuzz_strategies import document_paths, json_values
+
 import demol_compiler.model.schedule_file as sf
 from demol_compiler.errors import ScheduleFileError
 from demol_compiler.model.device import DeviceSpec, MixerSpec, load_device
@@ -652,29 +654,12 @@ def test_fuzzed_hdf5_bytes_raise_only_schedule_file_error(data):
     _load_bytes_expect_clean(data, "f.h5")
 
 
-_json_values = st.recursive(
-    st.none() | st.booleans() | st.integers() | st.floats() | st.text(max_size=5),
-    lambda children: st.lists(children, max_size=3) | st.dictionaries(st.text(max_size=5), children, max_size=3),
-    max_leaves=6,
-)
-
-
-def _paths(node, prefix=()):
-    yield prefix
-    if isinstance(node, dict):
-        for key, value in node.items():
-            yield from _paths(value, prefix + (key,))
-    elif isinstance(node, list):
-        for k, value in enumerate(node[:3]):
-            yield from _paths(value, prefix + (k,))
-
-
 _SMALL_DOC = schedule_to_document(_SMALL)
-_DOC_PATHS = [p for p in _paths(_SMALL_DOC) if p]
+_DOC_PATHS = [p for p in document_paths(_SMALL_DOC) if p]
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.sampled_from(_DOC_PATHS), _json_values, st.booleans())
+@given(st.sampled_from(_DOC_PATHS), json_values, st.booleans())
 def test_fuzzed_document_values_raise_only_schedule_file_error(path, value, delete):
     doc = json.loads(json.dumps(_SMALL_DOC))
     node = doc
