@@ -23,13 +23,13 @@ from pathlib import Path
 
 import numpy as np
 
+from ..calibration.ensembles import RESIDUAL_F, superposition
 from ..model.schedule import SampledSchedule
 from ..pulses.reconstruction import shift_drive
 
-__all__ = ["FULL_INITIAL", "RESIDUAL_PHOTONS", "FAST_LEVELS", "VerifyRun", "verify_schedule", "simulate_schedule"]
+__all__ = ["FULL_INITIAL", "FAST_LEVELS", "VerifyRun", "verify_schedule", "simulate_schedule"]
 
 FULL_INITIAL = ("g", "e", "e+0.1f")
-RESIDUAL_PHOTONS = (0.80, 0.15, 0.05)
 FAST_LEVELS = (4, 12)
 OBSERVE_EVERY = 1.0  # ns, also the default of `demol simulate`
 STAGE_I_OBSERVE = 0.25  # ns
@@ -68,13 +68,6 @@ def _block(schedule: SampledSchedule, name: str):
         if block.name == name:
             return block
     return None
-
-
-def _residual_photon_state(model) -> np.ndarray:
-    psi = np.zeros(model.dim, dtype=np.complex128)
-    for n, p in enumerate(RESIDUAL_PHOTONS):
-        psi[2 * model.n_r + n] = math.sqrt(p)
-    return np.outer(psi, psi.conj())
 
 
 def _passive_time(schedule: SampledSchedule, residual: float) -> float:
@@ -128,10 +121,11 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
         }
     b2 = _block(schedule, "leakage_removal")
     if b2 is not None:
-        s2 = track(simulate_schedule(schedule, [_residual_photon_state(model)], levels=levels, t_start=b2.start,
+        leaked = superposition(model, [(2, n, p) for n, p in enumerate(RESIDUAL_F)])
+        s2 = track(simulate_schedule(schedule, [leaked], levels=levels, t_start=b2.start,
                                      t_stop=b2.stop, observe_every=None, progress=progress))
         pops = s2.populations[0, -1]
-        stages["leakage_removal"] = {"fidelity": float(pops[0] + pops[1]), "initial_photon_populations": list(RESIDUAL_PHOTONS)}
+        stages["leakage_removal"] = {"fidelity": float(pops[0] + pops[1]), "initial_photon_populations": list(RESIDUAL_F)}
     b3 = _block(schedule, "qubit_reset")
     if b3 is not None:
         s3 = track(simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b3.start, t_stop=b3.stop,
