@@ -15,6 +15,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import statistics
 import sys
 import time
@@ -67,7 +68,7 @@ def main(argv=None) -> int:
     ap.add_argument("--json", type=Path, default=None, help="also write the numbers here")
     args = ap.parse_args(argv)
     model = build_model(load_device("paper"), levels=(5, 25))
-    report: dict = {"levels": [5, 25]}
+    report: dict = {"levels": [5, 25], "loadavg_start": os.getloadavg(), "cpu_count": os.cpu_count()}
 
     if args.long:
         from demol_compiler.simulation import drives_from_schedule  # noqa: F401  (API check)
@@ -138,6 +139,8 @@ def main(argv=None) -> int:
         print(f"batch {b:3d}: median {med:.3f} s for {w} ns -> {b * w / med:.2f} state-ns per s "
               f"({med / (b * w):.4f} s per state-ns)")
         report["batch"][str(b)] = {"median_s": med, "state_ns_per_s": b * w / med}
+    report["loadavg_end"] = os.getloadavg()
+    print(f"load average (1 min) at start {report['loadavg_start'][0]:.2f}, at end {report['loadavg_end'][0]:.2f}")
     if args.json:
         args.json.write_text(json.dumps(report, indent=2))
     return 0

@@ -7,6 +7,8 @@ H0 (exact; see `rhs`) and returns lab-frame density matrices.
 from __future__ import annotations
 
 import math
+import os
+import threading
 import time
 from typing import Any, Sequence
 
@@ -72,35 +74,81 @@ def _chunk_size(n: int, progress: bool) -> int:
     return 1
 
 
+def _workers(batch: int) -> int:
+    """Threads for a batch on CPU: one state per thread, up to the core count. The compiled
+    program releases the GIL, and one 5 x 25 state does not keep two cores busy: two states in
+    two threads ran 2.3x the single-state throughput on this 2-core machine."""
+    import jax
+
+    from .integrate import batch_mode
+
+    if batch <= 1 or batch_mode() != "map" or jax.default_backend() != "cpu":
+        return 1
+    return max(1, min(batch, os.cpu_count() or 1))
+
+
+def _slice_params(p, flag: bool, sl: slice):
+    if p is None or not flag:
+        return p
+    return tuple(x[sl] for x in p) if isinstance(p, tuple) else p[sl]
+
+
 def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, progress, bq, br):
+    """Integrate a batch of states; on CPU, states run concurrently in threads (`_workers`)."""
     import jax.numpy as jnp
 
     from .integrate import compiled_chunk
 
+    batch = rho0.shape[0]
+    workers = _workers(batch)
+    groups = [slice(b, b + 1) for b in range(batch)] if workers > 1 else [slice(0, batch)]
     chunk = _chunk_size(n_obs, progress)
     fn = compiled_chunk(model, kq, kr, steps_per_obs, chunk, dt, with_error, bq, br)
-    rho = jnp.asarray(rho0)
-    pq_j = None if pq is None else (tuple(jnp.asarray(p) for p in pq) if isinstance(pq, tuple) else jnp.asarray(pq))
-    pr_j = None if pr is None else (tuple(jnp.asarray(p) for p in pr) if isinstance(pr, tuple) else jnp.asarray(pr))
-    bar = None
+    bar, lock = None, threading.Lock()
     if progress and n_obs > 1:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=n_obs * steps_per_obs * dt, unit="ns", desc="lindblad", leave=False,
-                   bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} ns [{elapsed}<{remaining}]")
-    obs_parts, err = [], 0.0
-    for c in range(n_obs // chunk):
-        n0 = jnp.asarray(c * chunk * steps_per_obs, dtype=jnp.int64)
-        rho, e, obs = fn(rho, n0, pq_j, pr_j)
-        obs_parts.append(obs)
-        err = err + e
-        if bar is not None:
-            rho.block_until_ready()
-            bar.update(chunk * steps_per_obs * dt)
+        bar = tqdm(total=batch * n_obs * steps_per_obs * dt, unit="state-ns", desc="lindblad", leave=False,
+                   bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} state-ns [{elapsed}<{remaining}]")
+
+    def run_group(sl: slice):
+        rho = jnp.asarray(rho0[sl])
+        pq_j = _slice_params(_to_jax(pq), bq, sl)
+        pr_j = _slice_params(_to_jax(pr), br, sl)
+        parts, err = [], 0.0
+        for c in range(n_obs // chunk):
+            n0 = jnp.asarray(c * chunk * steps_per_obs, dtype=jnp.int64)
+            rho, e, obs = fn(rho, n0, pq_j, pr_j)
+            parts.append(obs)
+            err = err + e
+            if bar is not None:
+                rho.block_until_ready()
+                with lock:
+                    bar.update((sl.stop - sl.start) * chunk * steps_per_obs * dt)
+        obs = {k: np.concatenate([np.asarray(o[k]) for o in parts], axis=1) for k in parts[0]}
+        return np.asarray(rho), np.asarray(err), obs
+
+    if workers > 1:
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            results = list(pool.map(run_group, groups))
+    else:
+        results = [run_group(groups[0])]
     if bar is not None:
         bar.close()
-    obs = {k: np.concatenate([np.asarray(o[k]) for o in obs_parts], axis=1) for k in obs_parts[0]}
-    return np.asarray(rho), np.asarray(err), obs
+    rho = np.concatenate([r[0] for r in results], axis=0)
+    err = np.concatenate([np.broadcast_to(r[1], (g.stop - g.start,)) for r, g in zip(results, groups)])
+    obs = {k: np.concatenate([r[2][k] for r in results], axis=0) for k in results[0][2]}
+    return rho, err, obs
+
+
+def _to_jax(p):
+    import jax.numpy as jnp
+
+    if p is None:
+        return None
+    return tuple(jnp.asarray(x) for x in p) if isinstance(p, tuple) else jnp.asarray(p)
 
 
 def simulate(
