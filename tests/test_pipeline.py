@@ -53,7 +53,7 @@ def test_default_order_is_the_papers(paper):
     assert [b.name for b in s.timed.blocks] == BUILTIN_ORDER
     assert [b.kind for b in s.timed.blocks] == ["stage", "gap", "stage", "gap", "stage"]
     gaps = {b.name: b.duration for b in s.timed.blocks if b.kind == "gap"}
-    assert gaps == {"gap1": 50.0, "gap2": 200.0}  # 0.5 and 2 tau_r for tau_r = 100 ns
+    assert gaps == {"gap1": 50.0, "gap2": 100.0}  # 0.5 and 1 tau_r for tau_r = 100 ns (the paper: 2 tau_r)
     starts = [b.start for b in s.timed.blocks]
     assert starts == sorted(starts) and s.timed.blocks[0].start == 0.0
     assert [r.stage for r in s.provenance.passes] == BUILTIN_ORDER + ["sampling"]

@@ -19,10 +19,13 @@ from ..pipeline.hookspecs import PassRegistration, hookimpl
 from .common import flat_top_tone, sideband_amplitude
 
 OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: uncalibrated design only
+#: ns; the paper uses 400 ns. 500 ns measured better from |e> (98.8 -> 99.1 %, 5 x 10) at equal
+#: length of the whole protocol (gap2 is 100 ns instead of 200 ns, see gap_insertion).
+DEFAULT_DURATION = 500.0
 
 
 def build(ctx) -> StageBlock:
-    window = ctx.option("duration", 400.0)
+    window = ctx.option("duration", DEFAULT_DURATION)
     t_rise = ctx.option("t_rise", 4.0)
     calibrated = ctx.calibrated(
         lambda: design_qubit_reset(ctx.device, ctx.qubit_name, duration=window, t_rise=t_rise), window, {"t_rise": t_rise}

@@ -23,6 +23,13 @@ from .common import flat_top_tone
 from ..pulses.envelopes import flat_top_erf
 
 OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g")
+#: Steady-state photon number of the QR tone and the fraction of the window it is on. The
+#: resonator dephasing of Table 1 makes qubit transitions grow with the photon number (g -> e
+#: 1.6 / 3.0 / 4.3 % at 2 / 4 / 6 photons, QR on for half the window), so the reset fidelity
+#: from g trades against the pointer separation. Scan at 5 x 15 (docs/calibration.md):
+#: (4, 0.6) gave F_g/F_e 0.889/0.799 and d_max 0.42; (6, 0.5) gives 0.923/0.835 at d_max 0.41.
+DEFAULT_PHOTONS = 6.0
+DEFAULT_READOUT_FRACTION = 0.5
 
 
 def _cavity_response(envelope: np.ndarray, dt: float, detuning: float, damping: float) -> complex:
@@ -88,9 +95,9 @@ def build(ctx) -> StageBlock:
         ctx.qubit,
         ctx.transitions,
         window=ctx.option("duration", 100.0),
-        photons=ctx.option("photons", 4.0),
+        photons=ctx.option("photons", DEFAULT_PHOTONS),
         t_rise=ctx.option("t_rise", 4.0),
-        split=ctx.option("readout_fraction", 0.6),
+        split=ctx.option("readout_fraction", DEFAULT_READOUT_FRACTION),
         w_g=ctx.option("w_g", 0.7),
     )
     return StageBlock(name="readout_reset", duration=ctx.option("duration", 100.0), pulses=pulses)
