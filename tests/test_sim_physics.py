@@ -140,6 +140,10 @@ def test_batches_over_states_and_parameter_sets(device):
     for k, label in enumerate(["g", "e"]):
         one = simulate(model, DRIVES, label, 0.3, observe_every=0.1, progress=False)
         assert np.allclose(one.final_rho[0], both.final_rho[k], atol=1e-14)
+        # observables and error estimates come back in batch order (CPU: one thread per state)
+        assert np.allclose(one.populations[0], both.populations[k], atol=1e-14)
+        assert np.allclose(one.alpha_re[0], both.alpha_re[k], atol=1e-14)
+        assert one.integration_error[0] == pytest.approx(both.integration_error[k], rel=1e-12)
     sets = np.stack([SIDEBAND, SIDEBAND * np.array([1, 1, 0.5, 1, 1, 1, 1, 1, 1])])
     batched = simulate(model, {"transmon": sets, "resonator": READOUT}, "e", 0.3, observe_every=None,
                        progress=False)

@@ -40,6 +40,9 @@ def test_report_has_every_key(verified):
     assert set(r["reset_fidelity"]) == {"g", "e", "e+0.1f"}
     assert set(r["stages"]["readout_reset"]["resonator_reset_fidelity"]) == {"g", "e"}
     assert r["stages"]["readout_reset"]["max_iq_separation"] > 0
+    st = r["stages"]["readout_reset"]
+    for s in ("g", "e"):  # |<a>|^2 <= <a^dag a> for every state (Cauchy-Schwarz)
+        assert 0.0 <= st["final_pointer_amplitude"][s] ** 2 <= st["final_photon_number"][s] + 1e-12
     assert 0 <= r["stages"]["leakage_removal"]["fidelity"] <= 1
     assert set(r["stages"]["qubit_reset"]) == {"g", "e"}
     assert set(r["readout"]) >= {"snr", "fidelity", "assignment_fidelity", "shots", "eta"}

@@ -105,8 +105,9 @@ def make_chunk(model, kind_q, kind_r, steps_per_obs: int, n_intervals: int, dt: 
 
 
 def batch_mode() -> str:
-    """'vmap' on accelerators; 'map' (sequential lax.map inside one program) on CPU, where the
-    vmapped kernels measured 2.3x slower per state than single runs (5 x 25, 2 cores)."""
+    """'vmap' on accelerators; 'map' (lax.map inside one program) on CPU, where the vmapped
+    kernels measured 2.3x slower per state than single runs (5 x 25, 2 cores). On CPU
+    `simulate` also gives each state its own thread (`api._workers`)."""
     return "map" if jax.default_backend() == "cpu" else "vmap"
 
 

@@ -118,6 +118,7 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
             "max_iq_separation": float(separation.max()),
             "t_max_separation_ns": float(stage1.times[int(separation.argmax())]),
             "final_photon_number": {s: float(stage1.photon_number[k, -1]) for k, s in enumerate(("g", "e"))},
+            "final_pointer_amplitude": {s: float(abs(alpha[k, -1])) for k, s in enumerate(("g", "e"))},
         }
     b2 = _block(schedule, "leakage_removal")
     if b2 is not None:
@@ -161,6 +162,7 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
             "reset_fidelity": "<g|Tr_R rho(T)|g> at the end of the schedule",
             "resonator_reset_fidelity": "sqrt(<s,0|rho|s,0>) at the end of readout_reset (root fidelity to |s,0>)",
             "max_iq_separation": "max_t |alpha_g(t) - alpha_e(t)|, alpha = Tr(rho a_r)",
+            "final_pointer_amplitude": "|alpha_s(T)| at the end of readout_reset (0: the pointer state is back at the origin)",
             "leakage_removal.fidelity": "P_g + P_e after leakage_removal from coherent |f>(sqrt .80|0>+sqrt .15|1>+sqrt .05|2>)",
             "qubit_reset": "P_g after qubit_reset from |g,0> and |e,0>",
             "integration_error": "largest per-run error estimate of the integrator (see docs/simulator.md)",
