@@ -81,34 +81,16 @@ def _passive_time(schedule: SampledSchedule, residual: float) -> float:
     return math.log((1.0 - floor) / (residual - floor)) / rate
 
 
-def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600, eta: float = 1.0, seed: int = 0,
-                    fast: bool = False, progress: bool = True, plots_dir: Path | None = None) -> VerifyRun:
-    """Run every check of `demol verify` and return the report (see module docstring)."""
-    from ..readout import run_readout
-    from ..simulation import build_model
-
-    wall = time.perf_counter()
-    if fast and levels is None:
-        levels = FAST_LEVELS
-    q = schedule.device.qubit(schedule.timed.qubit)
-    levels = tuple(levels or (q.transmon.levels, q.resonator.levels))
-    model = build_model(schedule.device, schedule.timed.qubit, levels)
-    errors: list[float] = []
-
-    def track(result):
-        if result.integration_error is not None:
-            errors.extend(float(x) for x in np.atleast_1d(result.integration_error))
-        return result
-
-    full = track(simulate_schedule(schedule, FULL_INITIAL, levels=levels, progress=progress))
-    reset = {label: float(full.populations[k, -1, 0]) for k, label in enumerate(FULL_INITIAL)}
+def _stage_checks(schedule: SampledSchedule, model, levels):
+    """(stages report, Stage I result, all stage results): each stage alone on its block."""
     stages: dict[str, dict] = {}
-
+    runs = []
     stage1 = None
     b1 = _block(schedule, "readout_reset")
     if b1 is not None:
-        stage1 = track(simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b1.start, t_stop=b1.stop,
-                                         observe_every=STAGE_I_OBSERVE, progress=progress))
+        stage1 = simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b1.start, t_stop=b1.stop,
+                                   observe_every=STAGE_I_OBSERVE, progress=False)
+        runs.append(stage1)
         rho = stage1.final_rho
         idx = {"g": 0, "e": model.n_r}
         alpha = stage1.alpha_re + 1j * stage1.alpha_im
@@ -123,20 +105,53 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
     b2 = _block(schedule, "leakage_removal")
     if b2 is not None:
         leaked = superposition(model, [(2, n, p) for n, p in enumerate(RESIDUAL_F)])
-        s2 = track(simulate_schedule(schedule, [leaked], levels=levels, t_start=b2.start,
-                                     t_stop=b2.stop, observe_every=None, progress=progress))
+        s2 = simulate_schedule(schedule, [leaked], levels=levels, t_start=b2.start, t_stop=b2.stop,
+                               observe_every=None, progress=False)
+        runs.append(s2)
         pops = s2.populations[0, -1]
         stages["leakage_removal"] = {"fidelity": float(pops[0] + pops[1]), "initial_photon_populations": list(RESIDUAL_F)}
     b3 = _block(schedule, "qubit_reset")
     if b3 is not None:
-        s3 = track(simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b3.start, t_stop=b3.stop,
-                                     observe_every=None, progress=progress))
+        s3 = simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b3.start, t_stop=b3.stop,
+                               observe_every=None, progress=False)
+        runs.append(s3)
         stages["qubit_reset"] = {s: float(s3.populations[k, -1, 0]) for k, s in enumerate(("g", "e"))}
+    return stages, stage1, runs
 
-    readout = None
+
+def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600, eta: float = 1.0, seed: int = 0,
+                    fast: bool = False, progress: bool = True, plots_dir: Path | None = None) -> VerifyRun:
+    """Run every check of `demol verify` and return the report (see module docstring)."""
+    from ..readout import run_readout
+    from ..simulation import build_model
+
+    wall = time.perf_counter()
+    if fast and levels is None:
+        levels = FAST_LEVELS
+    q = schedule.device.qubit(schedule.timed.qubit)
+    levels = tuple(levels or (q.transmon.levels, q.resonator.levels))
+    model = build_model(schedule.device, schedule.timed.qubit, levels)
+    # The full run, the stage-alone checks and the SME readout are independent: they run
+    # concurrently (threads; each simulation releases the GIL), so both cores stay busy while
+    # the full run's third state would otherwise run alone. Only the full run shows a bar.
+    from concurrent.futures import ThreadPoolExecutor
+
+    b1 = _block(schedule, "readout_reset")
+    with ThreadPoolExecutor(max_workers=3) as pool:
+        full_job = pool.submit(simulate_schedule, schedule, FULL_INITIAL, levels=levels, progress=progress)
+        stages_job = pool.submit(_stage_checks, schedule, model, levels)
+        readout_job = None
+        if b1 is not None and shots > 0:
+            readout_job = pool.submit(run_readout, schedule, shots=shots, eta=eta, seed=seed, levels=levels,
+                                      progress=False)
+        full = full_job.result()
+        stages, stage1, stage_runs = stages_job.result()
+        readout = readout_job.result() if readout_job is not None else None
+    errors = [float(x) for run in (full, *stage_runs) if run.integration_error is not None
+              for x in np.atleast_1d(run.integration_error)]
+    reset = {label: float(full.populations[k, -1, 0]) for k, label in enumerate(FULL_INITIAL)}
     readout_report = None
-    if b1 is not None and shots > 0:
-        readout = run_readout(schedule, shots=shots, eta=eta, seed=seed, levels=levels, progress=progress)
+    if readout is not None:
         r = readout.to_dict()
         readout_report = {k: r[k] for k in ("snr", "fidelity", "assignment_fidelity", "shots", "eta")}
         readout_report.update({k: r[k] for k in r if k not in readout_report and k in ("seed", "scheme", "threshold", "wall_time")})
