@@ -8,3 +8,5 @@ demol compile paper --qubit q0 --out schedules/paper_q0.json
 demol compile paper --qubit q0 --out schedules/paper_q0.h5
 demol verify schedules/paper_q0.h5 --shots 600 --eta 1.0 --out schedules/paper_q0.verify.json --plots schedules/paper_q0_plots
 demol readout schedules/paper_q0.h5 --shots 600 --eta 0.5 --out schedules/paper_q0.readout_eta0.5.json
+# higher-truncation check of the full protocol (about 1 h on 2 cores)
+demol simulate schedules/paper_q0.h5 --initial g,e,e+0.1f --levels 6,35 --observe-every 10 --quiet --out schedules/paper_q0.full_6x35.json
