@@ -10,3 +10,5 @@ demol verify schedules/paper_q0.h5 --shots 600 --eta 1.0 --out schedules/paper_q
 demol readout schedules/paper_q0.h5 --shots 600 --eta 0.5 --out schedules/paper_q0.readout_eta0.5.json
 # higher-truncation check of the full protocol (about 1 h on 2 cores)
 demol simulate schedules/paper_q0.h5 --initial g,e,e+0.1f --levels 6,35 --observe-every 10 --quiet --out schedules/paper_q0.full_6x35.json
+# stage-alone checks at 6 x 35 (about 20 min)
+python benchmarks/stage_checks.py schedules/paper_q0.h5 --levels 6,35 --out schedules/paper_q0.stages_6x35.json

@@ -27,7 +27,7 @@ from ..calibration.ensembles import RESIDUAL_F, superposition
 from ..model.schedule import SampledSchedule
 from ..pulses.reconstruction import shift_drive
 
-__all__ = ["FULL_INITIAL", "FAST_LEVELS", "VerifyRun", "verify_schedule", "simulate_schedule"]
+__all__ = ["FULL_INITIAL", "FAST_LEVELS", "VerifyRun", "verify_schedule", "simulate_schedule", "stage_checks"]
 
 FULL_INITIAL = ("g", "e", "e+0.1f")
 FAST_LEVELS = (4, 12)
@@ -81,7 +81,7 @@ def _passive_time(schedule: SampledSchedule, residual: float) -> float:
     return math.log((1.0 - floor) / (residual - floor)) / rate
 
 
-def _stage_checks(schedule: SampledSchedule, model, levels):
+def stage_checks(schedule: SampledSchedule, model, levels):
     """(stages report, Stage I result, all stage results): each stage alone on its block."""
     stages: dict[str, dict] = {}
     runs = []
@@ -139,7 +139,7 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
     b1 = _block(schedule, "readout_reset")
     with ThreadPoolExecutor(max_workers=3) as pool:
         full_job = pool.submit(simulate_schedule, schedule, FULL_INITIAL, levels=levels, progress=progress)
-        stages_job = pool.submit(_stage_checks, schedule, model, levels)
+        stages_job = pool.submit(stage_checks, schedule, model, levels)
         readout_job = None
         if b1 is not None and shots > 0:
             readout_job = pool.submit(run_readout, schedule, shots=shots, eta=eta, seed=seed, levels=levels,
