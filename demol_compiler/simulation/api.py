@@ -78,11 +78,9 @@ def _workers(batch: int) -> int:
     """Threads for a batch on CPU: one state per thread, up to the core count. The compiled
     program releases the GIL, and one 5 x 25 state does not keep two cores busy: two states in
     two threads ran 2.3x the single-state throughput on this 2-core machine."""
-    import jax
-
     from .integrate import batch_mode
 
-    if batch <= 1 or batch_mode() != "map" or jax.default_backend() != "cpu":
+    if batch <= 1 or batch_mode() != "map":  # 'map' is the CPU mode
         return 1
     return max(1, min(batch, os.cpu_count() or 1))
 
@@ -111,10 +109,12 @@ def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, prog
         bar = tqdm(total=batch * n_obs * steps_per_obs * dt, unit="state-ns", desc="lindblad", leave=False,
                    bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} state-ns [{elapsed}<{remaining}]")
 
+    pq_all, pr_all = _to_jax(pq), _to_jax(pr)
+
     def run_group(sl: slice):
         rho = jnp.asarray(rho0[sl])
-        pq_j = _slice_params(_to_jax(pq), bq, sl)
-        pr_j = _slice_params(_to_jax(pr), br, sl)
+        pq_j = _slice_params(pq_all, bq, sl)
+        pr_j = _slice_params(pr_all, br, sl)
         parts, err = [], 0.0
         for c in range(n_obs // chunk):
             n0 = jnp.asarray(c * chunk * steps_per_obs, dtype=jnp.int64)
