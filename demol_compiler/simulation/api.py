@@ -74,13 +74,13 @@ def _chunk_size(n: int, progress: bool) -> int:
     return 1
 
 
-def _workers(batch: int) -> int:
-    """Threads for a batch on CPU: one state per thread, up to the core count. The compiled
-    program releases the GIL, and one 5 x 25 state does not keep two cores busy: two states in
-    two threads ran 2.3x the single-state throughput on this 2-core machine."""
+def _workers(batch: int, backend: str) -> int:
+    """Threads for a batch on CPU: one state per thread, up to the core count. Both CPU
+    paths release the GIL, and one 5 x 25 state does not keep two cores busy: two states in
+    two threads ran 2.3x the single-state throughput on this 2-core machine (jax)."""
     from .integrate import batch_mode
 
-    if batch <= 1 or batch_mode() != "map":  # 'map' is the CPU mode
+    if batch <= 1 or (backend == "jax" and batch_mode() != "map"):  # 'map' is the CPU mode
         return 1
     return max(1, min(batch, os.cpu_count() or 1))
 
@@ -91,24 +91,59 @@ def _slice_params(p, flag: bool, sl: slice):
     return tuple(x[sl] for x in p) if isinstance(p, tuple) else p[sl]
 
 
-def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, progress, bq, br):
+#: Longest block of steps whose drive values the numba path evaluates at once (memory bound).
+_NUMBA_BLOCK_STEPS = 2048
+
+
+def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, progress, bq, br, backend="jax"):
     """Integrate a batch of states; on CPU, states run concurrently in threads (`_workers`)."""
-    import jax.numpy as jnp
-
-    from .integrate import compiled_chunk
-
     batch = rho0.shape[0]
-    workers = _workers(batch)
+    workers = _workers(batch, backend)
     groups = [slice(b, b + 1) for b in range(batch)] if workers > 1 else [slice(0, batch)]
     chunk = _chunk_size(n_obs, progress)
-    fn = compiled_chunk(model, kq, kr, steps_per_obs, chunk, dt, with_error, bq, br)
     bar, lock = None, threading.Lock()
     if progress and n_obs > 1:
         from tqdm.auto import tqdm
 
-        bar = tqdm(total=batch * n_obs * steps_per_obs * dt, unit="state-ns", desc="lindblad", leave=False,
-                   bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} state-ns [{elapsed}<{remaining}]")
+        bar = tqdm(total=batch * n_obs * steps_per_obs * dt, unit="state-ns", desc=f"lindblad ({backend})",
+                   leave=False, bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} state-ns [{elapsed}<{remaining}]")
 
+    def advance_bar(states: int) -> None:
+        if bar is not None:
+            with lock:
+                bar.update(states * chunk * steps_per_obs * dt)
+
+    if backend == "numba":
+        run_group = _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, bq, br,
+                                 chunk, advance_bar)
+    else:
+        run_group = _jax_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, bq, br,
+                               chunk, advance_bar, bar is not None)
+    if workers > 1:
+        from concurrent.futures import ThreadPoolExecutor
+
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            results = list(pool.map(run_group, groups))
+    else:
+        results = [run_group(groups[0])]
+    if bar is not None:
+        bar.close()
+    rho = np.concatenate([r[0] for r in results], axis=0)
+    if not np.all(np.isfinite(rho)):
+        raise RuntimeError(f"the {backend} solver produced a non-finite state (dt = {dt} ns); "
+                           "check the drive amplitudes and the step")
+    err = np.concatenate([np.broadcast_to(r[1], (g.stop - g.start,)) for r, g in zip(results, groups)])
+    obs = {k: np.concatenate([r[2][k] for r in results], axis=0) for k in results[0][2]}
+    return rho, err, obs
+
+
+def _jax_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, bq, br, chunk, advance_bar,
+               sync_each_chunk):
+    import jax.numpy as jnp
+
+    from .integrate import compiled_chunk
+
+    fn = compiled_chunk(model, kq, kr, steps_per_obs, chunk, dt, with_error, bq, br)
     pq_all, pr_all = _to_jax(pq), _to_jax(pr)
 
     def run_group(sl: slice):
@@ -121,26 +156,44 @@ def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, prog
             rho, e, obs = fn(rho, n0, pq_j, pr_j)
             parts.append(obs)
             err = err + e
-            if bar is not None:
+            if sync_each_chunk:
                 rho.block_until_ready()
-                with lock:
-                    bar.update((sl.stop - sl.start) * chunk * steps_per_obs * dt)
+                advance_bar(sl.stop - sl.start)
         obs = {k: np.concatenate([np.asarray(o[k]) for o in parts], axis=1) for k in parts[0]}
         return np.asarray(rho), np.asarray(err), obs
 
-    if workers > 1:
-        from concurrent.futures import ThreadPoolExecutor
+    return run_group
 
-        with ThreadPoolExecutor(max_workers=workers) as pool:
-            results = list(pool.map(run_group, groups))
-    else:
-        results = [run_group(groups[0])]
-    if bar is not None:
-        bar.close()
-    rho = np.concatenate([r[0] for r in results], axis=0)
-    err = np.concatenate([np.broadcast_to(r[1], (g.stop - g.start,)) for r, g in zip(results, groups)])
-    obs = {k: np.concatenate([r[2][k] for r in results], axis=0) for k in results[0][2]}
-    return rho, err, obs
+
+def _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, bq, br, chunk, advance_bar):
+    from .backends import NumbaRunner
+
+    nq, nr, d = model.n_q, model.n_r, model.dim
+
+    def run_group(sl: slice):
+        runner = NumbaRunner(model, dt, with_error)  # own work buffers: one per thread
+        rhos, errs, per_state = [], [], []
+        for b in range(sl.start, sl.stop):
+            pqb = pq[b] if bq else pq
+            prb = pr[b] if br else pr
+            rho = np.array(rho0[b].reshape(d, d), dtype=np.complex128, order="C")
+            err, obs = 0.0, []
+            for k in range(n_obs):
+                start = k * steps_per_obs
+                for n0 in range(start, start + steps_per_obs, _NUMBA_BLOCK_STEPS):
+                    steps = min(_NUMBA_BLOCK_STEPS, start + steps_per_obs - n0)
+                    times = runner.stage_times(n0, steps)
+                    err += runner.advance(rho, n0, kq.evaluate_numpy(times, pqb), kr.evaluate_numpy(times, prb))
+                obs.append(_observe_numpy(model, rho.reshape(1, nq, nr, nq, nr)))
+                if (k + 1) % chunk == 0:
+                    advance_bar(1)
+            rhos.append(rho.reshape(nq, nr, nq, nr))
+            errs.append(err)
+            per_state.append({key: np.concatenate([o[key] for o in obs], axis=0) for key in obs[0]})
+        stacked = {key: np.stack([p[key] for p in per_state]) for key in per_state[0]}
+        return np.stack(rhos), np.asarray(errs), stacked
+
+    return run_group
 
 
 def _to_jax(p):
@@ -161,6 +214,7 @@ def simulate(
     observe_every: float | None = 1.0,
     error_estimate: bool | str = True,
     progress: bool = True,
+    backend: str | None = None,
 ) -> SimulationResult:
     """Integrate the lab-frame Lindblad equation from t = 0 to `t_stop` (ns).
 
@@ -174,8 +228,13 @@ def simulate(
     error_estimate: True (embedded 6th-order local errors summed, Frobenius norm), 'halving'
         (reruns at dt/2 and reports the final-state trace distance), or False.
     progress: show a tqdm bar (chunked integration) for runs with several observation times.
+    backend: 'jax', 'numba' or 'auto' (None: $DEMOL_SIM_BACKEND, else 'auto'); see `backends`.
+        Both integrate the same equations on the same time grid and agree to round-off.
     """
     t0 = time.perf_counter()
+    from .backends import resolve_backend
+
+    backend = resolve_backend(backend)
     if t_stop <= 0.0:
         raise ValueError(f"t_stop must be positive, got {t_stop} ns")
     dq, dr = _as_pair(drives)
@@ -208,12 +267,14 @@ def simulate(
     dt_used = t_stop / (n_obs * steps_per_obs)
     with_err = error_estimate is True or error_estimate == "embedded"
 
-    rho_i, err, obs = _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt_used, with_err, progress, bq, br)
+    rho_i, err, obs = _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt_used, with_err, progress, bq, br,
+                            backend)
     d = model.dim
     final_i = rho_i.reshape(batch, d, d)
     method = "embedded" if with_err else "none"
     if error_estimate == "halving":
-        rho_h, _, _ = _run(model, kq, pq, kr, pr, rho0, n_obs, 2 * steps_per_obs, 0.5 * dt_used, False, progress, bq, br)
+        rho_h, _, _ = _run(model, kq, pq, kr, pr, rho0, n_obs, 2 * steps_per_obs, 0.5 * dt_used, False, progress, bq,
+                           br, backend)
         rho_h = rho_h.reshape(batch, d, d)
         err = np.array([trace_distance(final_i[b], rho_h[b]) for b in range(batch)])
         method = "halving"
@@ -241,6 +302,7 @@ def simulate(
         levels=model.levels,
         labels=labels,
         error_method=method,
+        backend=backend,
     )
 
 

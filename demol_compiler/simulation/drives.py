@@ -38,6 +38,16 @@ class DriveKind:
             return drive_from_packed(t, params, xp=jnp)
         return evaluate_drive(self.piecewise, t, xp=jnp, coeff_i=params[0], coeff_q=params[1])
 
+    def evaluate_numpy(self, t, params) -> np.ndarray:
+        """The same Omega(t) (rad/ns) with numpy (for the fused CPU kernels)."""
+        t = np.asarray(t, dtype=np.float64)
+        if self.kind == "none":
+            return np.zeros_like(t)
+        if self.kind == "packed":
+            return np.asarray(drive_from_packed(t, np.asarray(params, dtype=np.float64), xp=np), dtype=np.float64)
+        return np.asarray(evaluate_drive(self.piecewise, t, xp=np, coeff_i=np.asarray(params[0]),
+                                         coeff_q=np.asarray(params[1])), dtype=np.float64)
+
 
 def split_drive(drive: Any) -> tuple[DriveKind, Any]:
     """(static kind, traced params) of a drive given as packed array, PiecewiseDrive or None.

@@ -39,6 +39,7 @@ class SimulationResult:
     levels: tuple[int, int]
     labels: list[str] = field(default_factory=list)
     error_method: str = "none"
+    backend: str = "jax"
 
     def to_dict(self, include_final_rho: bool = False) -> dict[str, Any]:
         """Plain JSON-able data (lists, floats, strings); complex matrices as {'re', 'im'}.
@@ -59,6 +60,7 @@ class SimulationResult:
             "integration_error": None if self.integration_error is None else np.asarray(self.integration_error).tolist(),
             "integration_error_method": self.error_method,
             "wall_time_s": float(self.wall_time),
+            "backend": self.backend,
         }
         if include_final_rho:
             out["final_rho"] = _complex_json(np.asarray(self.final_rho))

@@ -1,0 +1,110 @@
+"""Choice of forward solver and the driver of the fused CPU kernels (`fused`).
+
+Two implementations of the same equations, step and time grid:
+  'jax'   -- `integrate` (XLA): the reference, differentiable (`evolve`), runs on GPU;
+  'numba' -- `fused` (optional dependency, `pip install "demol-compiler[fast]"`): about 2.5x
+             faster per state on CPU (docs/benchmarks.md), forward runs only.
+'auto' picks numba when it is installed and jax runs on CPU, else jax. The environment
+variable DEMOL_SIM_BACKEND (jax | numba | auto) overrides the default of `simulate`.
+"""
+
+from __future__ import annotations
+
+import os
+from functools import lru_cache
+
+import numpy as np
+
+from . import tableau as tb
+from .operators import LindbladModel
+
+__all__ = ["BACKENDS", "ENV_BACKEND", "numba_available", "resolve_backend", "NumbaRunner"]
+
+BACKENDS = ("auto", "jax", "numba")
+ENV_BACKEND = "DEMOL_SIM_BACKEND"
+
+
+@lru_cache(maxsize=1)
+def numba_available() -> bool:
+    """True when numba imports (the optional 'fast' extra)."""
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def resolve_backend(requested: str | None) -> str:
+    """'jax' or 'numba' for a requested backend (None: $DEMOL_SIM_BACKEND, else 'auto')."""
+    choice = (requested or os.environ.get(ENV_BACKEND) or "auto").strip().lower()
+    if choice not in BACKENDS:
+        raise ValueError(f"unknown simulator backend {choice!r}; choose one of {', '.join(BACKENDS)}")
+    if choice == "numba" and not numba_available():
+        raise ValueError('backend "numba" needs numba: pip install "demol-compiler[fast]" (or pip install numba)')
+    if choice == "auto":
+        import jax
+
+        return "numba" if numba_available() and jax.default_backend() == "cpu" else "jax"
+    return choice
+
+
+def _diag_matrix(model: LindbladModel) -> np.ndarray:
+    """Coefficient D (D, D) of the diagonal part D o rho of the dissipator: -(1/2) of the
+    anti-commutator rates plus the dephasing terms (the same as `rhs.make_rhs`)."""
+    nq, nr = model.n_q, model.n_r
+    nqv = np.arange(nq, dtype=np.float64)
+    nrv = np.arange(nr, dtype=np.float64)
+    kq_dn, kq_up = model.kappa_q * (1.0 + model.nth_q), model.kappa_q * model.nth_q
+    kr_dn, kr_up = model.kappa_r * (1.0 + model.nth_r), model.kappa_r * model.nth_r
+    up_q = np.where(nqv < nq - 1, nqv + 1.0, 0.0)
+    up_r = np.where(nrv < nr - 1, nrv + 1.0, 0.0)
+    gam_q = kq_dn * nqv + kq_up * up_q + 0.5 * model.gamma_q * nqv**2
+    gam_r = kr_dn * nrv + kr_up * up_r + 0.5 * model.gamma_r * nrv**2
+    gam = (gam_q[:, None] + gam_r[None, :]).ravel()
+    dq = np.repeat(nqv, nr)
+    dr = np.tile(nrv, nq)
+    return (0.5 * model.gamma_q * np.outer(dq, dq) + 0.5 * model.gamma_r * np.outer(dr, dr)
+            - 0.5 * (gam[:, None] + gam[None, :]))
+
+
+class NumbaRunner:
+    """Integrates one state at a time with the fused kernels; `advance` is thread safe per
+    instance (each instance owns its work buffers), so a batch uses one runner per thread."""
+
+    def __init__(self, model: LindbladModel, dt: float, with_error: bool):
+        from . import fused
+
+        self._fused = fused
+        self.model, self.dt, self.with_error = model, float(dt), bool(with_error)
+        nq, nr, d = model.n_q, model.n_r, model.dim
+        self.n_st = tb.N_STAGES if with_error else tb.N_STAGES_SOLUTION
+        self.a = np.ascontiguousarray(tb.A[: self.n_st, : self.n_st])
+        self.b = np.ascontiguousarray(tb.B[: self.n_st])
+        self.c = np.ascontiguousarray(tb.C[: self.n_st])
+        self.e = np.ascontiguousarray((tb.B - tb.B_HAT)[: self.n_st])
+        self.sq = np.sqrt(np.arange(1, nq, dtype=np.float64))
+        self.sr = np.sqrt(np.arange(1, nr, dtype=np.float64))
+        self.w_tr = np.asarray(model.transmon_transitions(), dtype=np.float64)
+        self.consts = np.array([model.g, model.omega_r, model.delta,
+                                model.kappa_q * (1.0 + model.nth_q), model.kappa_q * model.nth_q,
+                                model.kappa_r * (1.0 + model.nth_r), model.kappa_r * model.nth_r])
+        self.diag = np.ascontiguousarray(_diag_matrix(model))
+        self.ks = np.zeros((self.n_st, d, d), np.complex128)
+        self.yi = np.zeros((d, d), np.complex128)
+        self.u = np.zeros((d, d), np.complex128)
+        self.m = np.zeros((d, d), np.complex128)
+
+    def stage_times(self, n0: int, steps: int) -> np.ndarray:
+        """(steps, n_st) stage times (ns): (step index + c_i) * dt, as in `integrate`."""
+        return (np.arange(n0, n0 + steps, dtype=np.float64)[:, None] + self.c[None, :]) * self.dt
+
+    def advance(self, rho: np.ndarray, n0: int, omega_q: np.ndarray, omega_r: np.ndarray) -> float:
+        """Advance rho (D, D, complex128, C-contiguous) in place by omega_q.shape[0] steps
+        from step index n0; returns the summed embedded error estimate (0 without)."""
+        m = self.model
+        err = self._fused.interval(rho, int(n0), self.dt, np.ascontiguousarray(omega_q, dtype=np.float64),
+                                   np.ascontiguousarray(omega_r, dtype=np.float64), self.a, self.b, self.c,
+                                   self.e, self.n_st, tb.N_STAGES_SOLUTION, self.with_error, m.n_q, m.n_r,
+                                   self.sq, self.sr, self.w_tr, self.consts, self.diag, self.ks, self.yi,
+                                   self.u, self.m)
+        return float(err)
