@@ -2,12 +2,15 @@
 frame, no RWA), readout tone on the resonator (6.0 GHz, 0.3 rad/ns) and an f0g1-like
 sideband on the transmon (9.4 GHz, 3 rad/ns), initial |e, 0>.
 
-    python benchmarks/bench_lindblad.py [--repeats 3] [--qutip-windows 2] [--long]
+    python benchmarks/bench_lindblad.py [--repeats 3] [--backends numba jax] [--json F] [--long]
 
-Prints median wall times, their ratio, the final-state trace distance, our s per simulated
-ns and the batch throughput. QuTiP runs vern7, rtol 1e-6, sparse (CSR) operators. Windows
-QuTiP does not run (default: only 2 ns) are compared by extrapolating its s/ns, as printed.
---long: a 1.05 us forward run of the batch (g, e, e+0.1f) at 5 x 25 instead.
+QuTiP runs vern7, rtol 1e-6, sparse (CSR) operators, on the 2 ns and the 20 ns window. Ours
+runs per backend at the default step (1 rad of the fastest phase) and at matched accuracy
+(--matched-phase, 1.3 rad: trace distance <= 1e-5 over 20 ns). Prints median wall times, the
+ratio QuTiP / ours, every final state's trace distance to a reference (QuTiP rtol 1e-9 on 2 ns;
+ours at 0.5 rad per step on 20 ns, itself checked against QuTiP rtol 1e-9 on 2 ns), our s per
+simulated ns and the batch throughput.
+--long: a 1.05 us forward run of the batch (g, e, e+0.1f) at 5 x 25 per backend instead.
 """
 
 from __future__ import annotations
@@ -26,7 +29,8 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
 from demol_compiler.model.device import load_device  # noqa: E402
-from demol_compiler.simulation import build_model, simulate, trace_distance  # noqa: E402
+from demol_compiler.simulation import build_model, default_dt, simulate, trace_distance  # noqa: E402
+from demol_compiler.simulation.backends import numba_available  # noqa: E402
 
 # rows: start, duration, amplitude (rad/ns), t0, t1, t_rise (ns), omega (rad/ns), phase, drag
 READOUT = np.array([[0.0, 1e4, 0.3, 0.5, 1e4, 0.3, 2 * np.pi * 6.0, 0.0, 0.0]])
@@ -52,93 +56,120 @@ def qutip_run(model, t_stop, rtol=1e-6, atol=1e-8):
     return time.perf_counter() - t0, out.final_state.full()
 
 
-def ours_run(model, t_stop, initial="e", error_estimate=False):
-    res = simulate(model, DRIVES, initial, t_stop, observe_every=None, error_estimate=error_estimate,
-                   progress=False)
+def ours_run(model, t_stop, initial="e", error_estimate=False, backend=None, phase=None):
+    dt = None if phase is None else default_dt(model, DRIVES, phase=phase)
+    res = simulate(model, DRIVES, initial, t_stop, dt=dt, observe_every=None, error_estimate=error_estimate,
+                   progress=False, backend=backend)
     return res.wall_time, res
+
+
+def median_run(model, t_stop, repeats, **kw):
+    ours_run(model, min(t_stop, 0.5), **kw)  # compile / warm the caches
+    times, res = [], None
+    for _ in range(repeats):
+        t, res = ours_run(model, t_stop, **kw)
+        times.append(t)
+    return statistics.median(times), res
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
     ap.add_argument("--windows", type=float, nargs="+", default=[2.0, 20.0])
-    ap.add_argument("--qutip-windows", type=float, nargs="*", default=[2.0])
+    ap.add_argument("--qutip-windows", type=float, nargs="*", default=[2.0, 20.0],
+                    help="windows QuTiP runs (others are compared by extrapolating its s/ns)")
+    ap.add_argument("--qutip-repeats", type=int, default=None, help="repeats of QuTiP on windows over 5 ns (default 1)")
+    ap.add_argument("--backends", nargs="+", default=None, help="default: numba (if installed) and jax")
+    ap.add_argument("--matched-phase", type=float, default=1.3,
+                    help="radians of the fastest phase per step for the matched-accuracy run (1e-5 over 20 ns)")
     ap.add_argument("--batches", type=int, nargs="*", default=[1, 4, 16])
     ap.add_argument("--long", action="store_true", help="1.05 us run of g, e, e+0.1f instead")
     ap.add_argument("--json", type=Path, default=None, help="also write the numbers here")
     args = ap.parse_args(argv)
     model = build_model(load_device("paper"), levels=(5, 25))
-    report: dict = {"levels": [5, 25], "loadavg_start": os.getloadavg(), "cpu_count": os.cpu_count()}
+    backends = args.backends or (["numba", "jax"] if numba_available() else ["jax"])
+    report: dict = {"levels": [5, 25], "loadavg_start": os.getloadavg(), "cpu_count": os.cpu_count(),
+                    "backends": backends}
 
     if args.long:
-        from demol_compiler.simulation import drives_from_schedule  # noqa: F401  (API check)
-
         # readout tone for the first 300 ns, then the sideband until 1050 ns
         ro = np.array([[0.0, 300.0, 0.3, 10.0, 290.0, 3.0, 2 * np.pi * 6.0, 0.0, 0.0]])
         sb = np.array([[300.0, 750.0, 3.0, 10.0, 740.0, 3.0, 2 * np.pi * 9.4, 0.0, 0.0]])
-        t0 = time.perf_counter()
-        res = simulate(model, {"transmon": sb, "resonator": ro}, ["g", "e", "e+0.1f"], 1050.0,
-                       observe_every=1.0, error_estimate=True, progress=True)
-        wall = time.perf_counter() - t0
-        print(f"1.05 us, 5x25, batch (g, e, e+0.1f): wall {wall:.1f} s (dt {res.dt:.5f} ns, "
-              f"{1050.0 / res.dt:.0f} steps), embedded error estimate {res.integration_error}")
-        print("final transmon populations:", np.round(res.populations[:, -1], 5).tolist())
-        report["long"] = {"wall_s": wall, "dt_ns": res.dt, "integration_error": res.integration_error.tolist()}
+        report["long"] = {}
+        for backend in backends:
+            t0 = time.perf_counter()
+            res = simulate(model, {"transmon": sb, "resonator": ro}, ["g", "e", "e+0.1f"], 1050.0,
+                           observe_every=1.0, error_estimate=True, progress=True, backend=backend)
+            wall = time.perf_counter() - t0
+            print(f"[{backend}] 1.05 us, 5x25, batch (g, e, e+0.1f): wall {wall:.1f} s (dt {res.dt:.5f} ns, "
+                  f"{1050.0 / res.dt:.0f} steps), embedded error estimate {res.integration_error}")
+            print("final transmon populations:", np.round(res.populations[:, -1], 5).tolist())
+            report["long"][backend] = {"wall_s": wall, "dt_ns": res.dt,
+                                       "integration_error": res.integration_error.tolist(),
+                                       "final_populations": res.populations[:, -1].tolist()}
+        report["loadavg_end"] = os.getloadavg()
         if args.json:
             args.json.write_text(json.dumps(report, indent=2))
         return 0
 
-    ours_warm = {}
-    for w in args.windows:
-        ours_run(model, w)  # compile
-        times, res = [], None
-        for _ in range(args.repeats):
-            t, res = ours_run(model, w)
-            times.append(t)
-        ours_warm[w] = (statistics.median(times), res)
-        print(f"ours  {w:5.1f} ns: median {statistics.median(times):.3f} s over {args.repeats} "
-              f"(dt {res.dt:.5f} ns) -> {statistics.median(times) / w:.4f} s per simulated ns")
-    report["ours"] = {str(w): {"median_s": v[0], "s_per_ns": v[0] / w, "dt_ns": v[1].dt} for w, v in ours_warm.items()}
-
-    qutip_sns = None
+    # QuTiP first (its s/ns is the yardstick), then the references for the accuracy check
     report["qutip"] = {}
+    qutip_final = {}
     for w in args.qutip_windows:
-        times, final = [], None
-        for _ in range(args.repeats):
-            t, final = qutip_run(model, w)
+        reps = args.repeats if w <= 5.0 else (args.qutip_repeats or 1)
+        times = []
+        for _ in range(reps):
+            t, qutip_final[w] = qutip_run(model, w)
             times.append(t)
         med = statistics.median(times)
-        qutip_sns = med / w
-        ours_t, res = ours_warm.get(w) or ours_run(model, w)
-        dist = trace_distance(res.final_rho[0], final)
-        print(f"qutip {w:5.1f} ns: median {med:.2f} s ({qutip_sns:.3f} s/ns); ratio qutip/ours "
-              f"{med / ours_t:.1f}x; trace distance {dist:.2e}")
-        report["qutip"][str(w)] = {"median_s": med, "s_per_ns": qutip_sns, "ratio": med / ours_t,
-                                   "trace_distance": dist}
-    if qutip_sns is not None:
-        for w, (t, _) in ours_warm.items():
-            if str(w) not in report["qutip"]:
-                print(f"       {w:5.1f} ns: qutip extrapolated {qutip_sns * w:.1f} s -> ratio {qutip_sns * w / t:.1f}x")
-                report["qutip"][str(w) + "_extrapolated"] = {"s": qutip_sns * w, "ratio": qutip_sns * w / t}
-    # tight reference for our accuracy (2 ns)
-    w = min(args.windows)
-    _, tight = qutip_run(model, w, rtol=1e-9, atol=1e-11)
-    _, res = ours_warm[w]
-    dist_tight = trace_distance(res.final_rho[0], tight)
-    print(f"accuracy {w} ns: trace distance to QuTiP at rtol 1e-9: {dist_tight:.2e}")
-    report["trace_distance_tight_2ns"] = dist_tight
+        report["qutip"][str(w)] = {"median_s": med, "s_per_ns": med / w, "repeats": reps}
+        print(f"qutip {w:5.1f} ns: median {med:.2f} s over {reps} ({med / w:.3f} s/ns)")
+    qutip_sns = {w: v["s_per_ns"] for w, v in ((float(k), v) for k, v in report["qutip"].items())}
+    w_short, w_long = min(args.windows), max(args.windows)
+    _, tight = qutip_run(model, w_short, rtol=1e-9, atol=1e-11)
+    # reference for the long window: ours at half the default step (1e-8 level, checked against
+    # QuTiP rtol 1e-9 on the short window below)
+    ref_backend = backends[0]
+    _, ref_long = ours_run(model, w_long, backend=ref_backend, phase=0.5)
+    _, ref_short = ours_run(model, w_short, backend=ref_backend, phase=0.5)
+    report["reference"] = {"long_window": f"ours ({ref_backend}) at 0.5 rad per step",
+                           "its_trace_distance_to_qutip_rtol1e-9_short": trace_distance(ref_short.final_rho[0], tight)}
+    for w, final in qutip_final.items():
+        ref = tight if w == w_short else (ref_long.final_rho[0] if w == w_long else None)
+        if ref is not None:
+            report["qutip"][str(w)]["trace_distance_to_reference"] = trace_distance(final, ref)
+    print(f"reference check: ours at 0.5 rad/step vs QuTiP rtol 1e-9 over {w_short} ns: "
+          f"{report['reference']['its_trace_distance_to_qutip_rtol1e-9_short']:.2e}")
 
-    # batch throughput on the shortest window
-    report["batch"] = {}
-    labels = ["e", "g", "f", "e+0.1f"]
-    for b in args.batches:
-        init = [labels[k % len(labels)] for k in range(b)]
-        ours_run(model, w, init)
-        times = [ours_run(model, w, init)[0] for _ in range(args.repeats)]
-        med = statistics.median(times)
-        print(f"batch {b:3d}: median {med:.3f} s for {w} ns -> {b * w / med:.2f} state-ns per s "
-              f"({med / (b * w):.4f} s per state-ns)")
-        report["batch"][str(b)] = {"median_s": med, "state_ns_per_s": b * w / med}
+    def qutip_seconds(w):
+        if w in qutip_sns:
+            return qutip_sns[w] * w, "measured"
+        nearest = max(qutip_sns)
+        return qutip_sns[nearest] * w, f"extrapolated from {nearest} ns"
+
+    report["ours"] = {}
+    for backend in backends:
+        rows = {}
+        for label, phase in (("default step", None), ("matched accuracy", args.matched_phase)):
+            for w in args.windows:
+                med, res = median_run(model, w, args.repeats, backend=backend, phase=phase)
+                ref = tight if w == w_short else ref_long.final_rho[0]
+                dist = trace_distance(res.final_rho[0], ref)
+                q_s, how = qutip_seconds(w)
+                rows[f"{label} {w}"] = {"median_s": med, "s_per_ns": med / w, "dt_ns": res.dt,
+                                        "trace_distance_to_reference": dist, "ratio_qutip_over_ours": q_s / med,
+                                        "qutip": how}
+                print(f"[{backend}] {label:16s} {w:5.1f} ns: median {med:.3f} s ({med / w:.4f} s/ns, dt "
+                      f"{res.dt:.5f} ns); trace distance to reference {dist:.1e}; qutip/ours {q_s / med:.1f}x ({how})")
+        # batch throughput on the shortest window, default step
+        labels = ["e", "g", "f", "e+0.1f"]
+        rows["batch"] = {}
+        for b in args.batches:
+            init = [labels[k % len(labels)] for k in range(b)]
+            med, _ = median_run(model, w_short, args.repeats, initial=init, backend=backend)
+            rows["batch"][str(b)] = {"median_s": med, "state_ns_per_s": b * w_short / med}
+            print(f"[{backend}] batch {b:3d}: median {med:.3f} s for {w_short} ns -> {b * w_short / med:.2f} state-ns per s")
+        report["ours"][backend] = rows
     report["loadavg_end"] = os.getloadavg()
     print(f"load average (1 min) at start {report['loadavg_start'][0]:.2f}, at end {report['loadavg_end'][0]:.2f}")
     if args.json:

@@ -123,17 +123,29 @@ def _initial(items: list[str]) -> list[str]:
     return out or ["g"]
 
 
+def _backend(name: str | None) -> str:
+    """The simulator backend a command uses (--backend, else $DEMOL_SIM_BACKEND, else auto),
+    checked before any work starts."""
+    from .simulation.backends import resolve_backend
+
+    try:
+        return resolve_backend(name)
+    except ValueError as exc:
+        raise DemolError(f"--backend {name}: {exc}" if name else str(exc)) from None
+
+
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from .model.atomic import write_json
     from .schedule import load_schedule
     from .verification.verify import simulate_schedule
 
+    backend = _backend(args.backend)
     schedule = load_schedule(args.file)
     error = {"embedded": True, "halving": "halving", "none": False}[args.error]
     try:
         result = simulate_schedule(
             schedule, _initial(args.initial), levels=_levels(args.levels), t_start=args.t_start, t_stop=args.t_stop,
-            observe_every=args.observe_every, progress=not args.quiet, error_estimate=error,
+            observe_every=args.observe_every, progress=not args.quiet, error_estimate=error, backend=backend,
         )
     except ValueError as exc:  # bad window, bad initial-state label
         raise DemolError(str(exc)) from None
@@ -142,7 +154,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     write_json(args.out, data, "simulation result")
     pg = ", ".join(f"{lab}: P_g={result.populations[k, -1, 0]:.5f}" for k, lab in enumerate(result.labels))
     err = "" if result.integration_error is None else f", integration error <= {float(np.max(result.integration_error)):.2e}"
-    print(f"wrote {args.out}: {result.times[-1]:.1f} ns at {result.levels[0]}x{result.levels[1]} in {result.wall_time:.1f} s ({pg}{err})")
+    print(f"wrote {args.out}: {result.times[-1]:.1f} ns at {result.levels[0]}x{result.levels[1]} in {result.wall_time:.1f} s "
+          f"[{result.backend}] ({pg}{err})")
     return 0
 
 
@@ -168,13 +181,14 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     from .schedule import load_schedule
     from .verification.verify import verify_schedule
 
+    backend = _backend(args.backend)
     schedule = load_schedule(args.file)
     if args.device:
         import dataclasses
 
         schedule = dataclasses.replace(schedule, device=load_device(args.device))
     run = verify_schedule(schedule, levels=_levels(args.levels), shots=args.shots, eta=args.eta, seed=args.seed,
-                          fast=args.fast, progress=not args.quiet, plots_dir=args.plots)
+                          fast=args.fast, progress=not args.quiet, plots_dir=args.plots, backend=backend)
     write_json(args.out, run.report, "verification report")
     r = run.report
     fid = ", ".join(f"{k}: {v:.4f}" for k, v in r["reset_fidelity"].items())
@@ -226,6 +240,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--error", choices=("embedded", "halving", "none"), default="embedded", help="integration-error estimate")
     p.add_argument("--final-rho", action="store_true", help="include the full final density matrix")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--backend", choices=("auto", "jax", "numba"), default=None,
+                   help="simulator backend (default: $DEMOL_SIM_BACKEND, else auto = numba when installed)")
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_simulate)
 
@@ -251,6 +267,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--fast", action="store_true", help="reduced truncation for a quick look (labelled in the report)")
     p.add_argument("--plots", default=None, metavar="DIR", help="write PNG figures and report.html here")
     p.add_argument("--quiet", action="store_true")
+    p.add_argument("--backend", choices=("auto", "jax", "numba"), default=None,
+                   help="simulator backend (default: $DEMOL_SIM_BACKEND, else auto = numba when installed)")
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_verify)
     return parser

@@ -8,6 +8,7 @@ import pytest
 
 from demol_compiler.model.device import load_device
 from demol_compiler.simulation import build_model, parse_initial, simulate, trace_distance
+from demol_compiler.simulation.backends import numba_available
 from demol_compiler.simulation.operators import collapse_operators, lab_hamiltonian_parts
 
 qutip = pytest.importorskip("qutip")
@@ -53,11 +54,16 @@ def qutip_final(model, packed_q, packed_r, label, t_stop, rtol=1e-9, atol=1e-11)
     return out.final_state.full()
 
 
+BACKENDS = ["jax", pytest.param("numba", marks=pytest.mark.skipif(not numba_available(), reason="numba not installed"))]
+
+
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("levels,label,t_stop", [((3, 6), "e", 1.0), ((4, 5), "e+0.1f", 0.6)])
-def test_matches_qutip_mesolve(levels, label, t_stop):
+def test_matches_qutip_mesolve(levels, label, t_stop, backend):
     model = build_model(load_device("paper"), levels=levels).replace(nth_q=0.01, nth_r=0.02)
     ours = simulate(model, {"transmon": SIDEBAND, "resonator": READOUT}, label, t_stop,
-                    observe_every=None, progress=False)
+                    observe_every=None, progress=False, backend=backend)
+    assert ours.backend == backend
     ref = qutip_final(model, SIDEBAND, READOUT, label, t_stop)
     dist = trace_distance(ours.final_rho[0], ref)
     assert dist <= 1e-6, dist
@@ -65,5 +71,5 @@ def test_matches_qutip_mesolve(levels, label, t_stop):
     weaker = SIDEBAND.copy()
     weaker[0, 2] *= 0.99
     other = simulate(model, {"transmon": weaker, "resonator": READOUT}, label, t_stop,
-                     observe_every=None, progress=False)
+                     observe_every=None, progress=False, backend=backend)
     assert trace_distance(other.final_rho[0], ref) > 100 * max(dist, 1e-9)

@@ -71,3 +71,22 @@ def test_numbers_equal_simulate_and_readout(verified):
     ro = json.loads(out.read_text())
     for key in ("snr", "fidelity", "assignment_fidelity"):
         assert r["readout"][key] == ro[key]
+
+
+def test_backend_flag_selects_the_solver_and_fails_clearly(verified, monkeypatch, capsys):
+    from demol_compiler.simulation import backends
+
+    d, path, r = verified
+    assert r["simulator_backend"] in ("jax", "numba")
+    out = d / "sim_jax.json"
+    assert main(["simulate", str(path), "--initial", "g,e,e+0.1f", "--levels", LEVELS, "--quiet", "--backend", "jax",
+                 "--out", str(out)]) == 0
+    sim = json.loads(out.read_text())
+    assert sim["backend"] == "jax"
+    for k, label in enumerate(sim["labels"]):  # the other backend (or the same) to round-off
+        assert sim["populations"][k][-1][0] == pytest.approx(r["reset_fidelity"][label], abs=1e-12)
+    monkeypatch.setattr(backends, "numba_available", lambda: False)
+    bad = d / "sim_numba.json"
+    assert main(["simulate", str(path), "--levels", LEVELS, "--quiet", "--backend", "numba", "--out", str(bad)]) == 2
+    assert "demol-compiler[fast]" in capsys.readouterr().err
+    assert not bad.exists()

@@ -53,36 +53,38 @@ def rhs(t, rho, omega_q, omega_r, out, u, m, nq, nr, sq, sr, w_tr, consts, diag)
         olo, oup = -1j * omega_r * lo, -1j * omega_r * up
         for k in range(d):
             m[a, k] = mq * u[a, k] + glo * u[ia, k] + olo * rho[ia, k] + gup * u[ib, k] + oup * rho[ib, k]
-    # out = m + m^dag + diag o rho (anti-commutators and dephasing) + the jumps, block by block
-    # (q2 blocks of N_r contiguous columns); a_q rho a_q^dag carries e^{-i delta (i - j) t},
-    # the resonator's jumps are frame invariant
-    ph = np.empty((nq - 1, nq - 1), np.complex128)
+    # coefficients of the jumps: a_q rho a_q^dag carries e^{-i delta (i - j) t} (row level i,
+    # column level j); the resonator's jumps are frame invariant
+    c_dn = np.zeros((nq, d), np.complex128)  # kq_dn sqrt(i+1) sqrt(j+1) e^{-i delta (i-j) t}, j = k // nr
     for i in range(nq - 1):
         for j in range(nq - 1):
-            ph[i, j] = sq[i] * sq[j] * np.exp(-1j * delta * (i - j) * t)
+            c = kq_dn * sq[i] * sq[j] * np.exp(-1j * delta * (i - j) * t)
+            for k in range(j * nr, (j + 1) * nr):
+                c_dn[i, k] = c
+    up_ratio = kq_up / kq_dn if kq_dn != 0.0 else 0.0
+    w = np.zeros(d)  # w[k] = sqrt(r2 + 1) for r2 = k % nr < nr - 1, else 0
+    for k in range(d):
+        if k % nr < nr - 1:
+            w[k] = sr[k % nr]
+    # out = m + m^dag + diag o rho (anti-commutators, dephasing) + jumps, row by row
     for a in range(d):
-        q, r = a // nr, a % nr
-        for q2 in range(nq):
-            base = q2 * nr
-            for r2 in range(nr):
-                k = base + r2
-                out[a, k] = m[a, k] + np.conj(m[k, a]) + diag[a, k] * rho[a, k]
-            if kq_dn != 0.0 and q < nq - 1 and q2 < nq - 1:
-                c = kq_dn * ph[q, q2]
-                for r2 in range(nr):
-                    out[a, base + r2] += c * rho[a + nr, base + nr + r2]
-            if kq_up != 0.0 and q > 0 and q2 > 0:
-                c = kq_up * np.conj(ph[q - 1, q2 - 1])
-                for r2 in range(nr):
-                    out[a, base + r2] += c * rho[a - nr, base - nr + r2]
-            if kr_dn != 0.0 and r < nr - 1:
-                c = kr_dn * sr[r]
-                for r2 in range(nr - 1):
-                    out[a, base + r2] += c * sr[r2] * rho[a + 1, base + r2 + 1]
-            if kr_up != 0.0 and r > 0:
-                c = kr_up * sr[r - 1]
-                for r2 in range(1, nr):
-                    out[a, base + r2] += c * sr[r2 - 1] * rho[a - 1, base + r2 - 1]
+        for k in range(d):
+            out[a, k] = m[a, k] + np.conj(m[k, a]) + diag[a, k] * rho[a, k]
+        i = a // nr
+        if kq_dn != 0.0 and i < nq - 1:  # a_q rho a_q^dag
+            for k in range(d - nr):
+                out[a, k] += c_dn[i, k] * rho[a + nr, k + nr]
+        if up_ratio != 0.0 and i > 0:  # a_q^dag rho a_q
+            for k in range(d - nr):
+                out[a, k + nr] += up_ratio * np.conj(c_dn[i - 1, k]) * rho[a - nr, k]
+        if kr_dn != 0.0 and a < d - 1 and w[a] != 0.0:  # a_r rho a_r^dag
+            ca = kr_dn * w[a]
+            for k in range(d - 1):
+                out[a, k] += (ca * w[k]) * rho[a + 1, k + 1]
+        if kr_up != 0.0 and a > 0 and w[a - 1] != 0.0:  # a_r^dag rho a_r
+            cb = kr_up * w[a - 1]
+            for k in range(d - 1):
+                out[a, k + 1] += (cb * w[k]) * rho[a - 1, k]
 
 
 @nb.njit(**_JIT)

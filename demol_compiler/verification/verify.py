@@ -47,9 +47,11 @@ class VerifyRun:
 
 
 def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_start: float = 0.0, t_stop=None,
-                      observe_every: float | None = OBSERVE_EVERY, progress: bool = True, error_estimate=True):
+                      observe_every: float | None = OBSERVE_EVERY, progress: bool = True, error_estimate=True,
+                      backend: str | None = None):
     """Simulate the played schedule from `initial` over [t_start, t_stop] (ns, default the
-    whole schedule); the result's times are measured from t_start. Used by `demol simulate`."""
+    whole schedule); the result's times are measured from t_start. Used by `demol simulate`.
+    backend: the simulator backend (`simulation.backends`; None: the default)."""
     from ..simulation import build_model, drives_from_schedule, simulate
 
     model = build_model(schedule.device, schedule.timed.qubit, levels)
@@ -60,7 +62,7 @@ def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_star
     if not 0.0 <= t_start < stop <= schedule.duration + 1e-9:
         raise ValueError(f"simulation window [{t_start}, {stop}] ns is outside the schedule [0, {schedule.duration}] ns")
     return simulate(model, drives, list(initial), stop - t_start, observe_every=observe_every,
-                    error_estimate=error_estimate, progress=progress)
+                    error_estimate=error_estimate, progress=progress, backend=backend)
 
 
 def _block(schedule: SampledSchedule, name: str):
@@ -81,7 +83,7 @@ def _passive_time(schedule: SampledSchedule, residual: float) -> float:
     return math.log((1.0 - floor) / (residual - floor)) / rate
 
 
-def stage_checks(schedule: SampledSchedule, model, levels):
+def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None = None):
     """(stages report, Stage I result, all stage results): each stage alone on its block."""
     stages: dict[str, dict] = {}
     runs = []
@@ -89,7 +91,7 @@ def stage_checks(schedule: SampledSchedule, model, levels):
     b1 = _block(schedule, "readout_reset")
     if b1 is not None:
         stage1 = simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b1.start, t_stop=b1.stop,
-                                   observe_every=STAGE_I_OBSERVE, progress=False)
+                                   observe_every=STAGE_I_OBSERVE, progress=False, backend=backend)
         runs.append(stage1)
         rho = stage1.final_rho
         idx = {"g": 0, "e": model.n_r}
@@ -106,21 +108,22 @@ def stage_checks(schedule: SampledSchedule, model, levels):
     if b2 is not None:
         leaked = superposition(model, [(2, n, p) for n, p in enumerate(RESIDUAL_F)])
         s2 = simulate_schedule(schedule, [leaked], levels=levels, t_start=b2.start, t_stop=b2.stop,
-                               observe_every=None, progress=False)
+                               observe_every=None, progress=False, backend=backend)
         runs.append(s2)
         pops = s2.populations[0, -1]
         stages["leakage_removal"] = {"fidelity": float(pops[0] + pops[1]), "initial_photon_populations": list(RESIDUAL_F)}
     b3 = _block(schedule, "qubit_reset")
     if b3 is not None:
         s3 = simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b3.start, t_stop=b3.stop,
-                               observe_every=None, progress=False)
+                               observe_every=None, progress=False, backend=backend)
         runs.append(s3)
         stages["qubit_reset"] = {s: float(s3.populations[k, -1, 0]) for k, s in enumerate(("g", "e"))}
     return stages, stage1, runs
 
 
 def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600, eta: float = 1.0, seed: int = 0,
-                    fast: bool = False, progress: bool = True, plots_dir: Path | None = None) -> VerifyRun:
+                    fast: bool = False, progress: bool = True, plots_dir: Path | None = None,
+                    backend: str | None = None) -> VerifyRun:
     """Run every check of `demol verify` and return the report (see module docstring)."""
     from ..readout import run_readout
     from ..simulation import build_model
@@ -138,8 +141,9 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
 
     b1 = _block(schedule, "readout_reset")
     with ThreadPoolExecutor(max_workers=3) as pool:
-        full_job = pool.submit(simulate_schedule, schedule, FULL_INITIAL, levels=levels, progress=progress)
-        stages_job = pool.submit(stage_checks, schedule, model, levels)
+        full_job = pool.submit(simulate_schedule, schedule, FULL_INITIAL, levels=levels, progress=progress,
+                               backend=backend)
+        stages_job = pool.submit(stage_checks, schedule, model, levels, backend)
         readout_job = None
         if b1 is not None and shots > 0:
             readout_job = pool.submit(run_readout, schedule, shots=shots, eta=eta, seed=seed, levels=levels,
@@ -165,6 +169,7 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
         "readout": readout_report,
         "levels": list(levels),
         "integration_error": max(errors) if errors else None,
+        "simulator_backend": full.backend,
         "speedup_vs_passive": None if math.isinf(passive) else float(passive / schedule.duration),
         "passive_decay_time_ns": None if math.isinf(passive) else float(passive),
         "mode": "fast (reduced truncation: a quick look, not the reported fidelity)" if fast else "full",

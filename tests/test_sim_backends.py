@@ -1,0 +1,103 @@
+"""The two forward solvers (jax reference, fused numba kernels) integrate the same equations on
+the same grid: they agree to round-off on every dissipation channel, on batches and on sampled
+drives; backend selection fails clearly."""
+
+import numpy as np
+import pytest
+
+from demol_compiler.model.device import load_device
+from demol_compiler.simulation import build_model, simulate, trace_distance
+from demol_compiler.simulation import backends
+from demol_compiler.simulation.backends import numba_available, resolve_backend
+
+needs_numba = pytest.mark.skipif(not numba_available(), reason="numba not installed (extra 'fast')")
+
+READOUT = np.array([[0.0, 1e3, 0.4, 0.3, 900.0, 0.2, 2 * np.pi * 6.0, 0.2, 0.0]])
+SIDEBAND = np.array([[0.0, 1e3, 3.0, 0.3, 900.0, 0.2, 2 * np.pi * 9.4, 0.3, 0.05]])
+DRIVES = {"transmon": SIDEBAND, "resonator": READOUT}
+OBSERVABLES = ("populations", "photon_number", "photon_distribution", "alpha_re", "alpha_im")
+
+
+@pytest.fixture(scope="module")
+def loud_model():
+    """Every channel exaggerated, so that each jump term changes the state well above round-off."""
+    return build_model(load_device("paper"), levels=(4, 6)).replace(
+        kappa_q=0.4, gamma_q=0.3, kappa_r=0.5, gamma_r=0.2, nth_q=0.15, nth_r=0.25)
+
+
+def _both(model, drives, initial, t_stop, **kw):
+    return [simulate(model, drives, initial, t_stop, progress=False, backend=b, **kw) for b in ("jax", "numba")]
+
+
+def _assert_same(a, b, tol=1e-12):
+    for k in range(a.final_rho.shape[0]):
+        assert trace_distance(a.final_rho[k], b.final_rho[k]) < tol
+    for name in OBSERVABLES:
+        assert np.max(np.abs(getattr(a, name) - getattr(b, name))) < tol, name
+
+
+@needs_numba
+def test_backends_agree_on_every_channel(loud_model):
+    jx, nb = _both(loud_model, DRIVES, ["e", "e+0.1f"], 0.6, observe_every=0.2)
+    assert (jx.backend, nb.backend) == ("jax", "numba")
+    _assert_same(jx, nb)
+    assert nb.integration_error == pytest.approx(jx.integration_error, rel=1e-8)
+    # teeth: each dissipation channel alone moves the state far more than the agreement
+    for change in ({"kappa_q": 0.0}, {"nth_q": 0.0}, {"kappa_r": 0.0}, {"nth_r": 0.0}, {"gamma_q": 0.0},
+                   {"gamma_r": 0.0}):
+        other = simulate(loud_model.replace(**change), DRIVES, "e", 0.6, observe_every=None, progress=False,
+                         backend="numba")
+        assert trace_distance(other.final_rho[0], nb.final_rho[0]) > 1e-5, change
+
+
+@needs_numba
+def test_backends_agree_on_batched_parameter_sets(loud_model):
+    sets = np.stack([SIDEBAND, SIDEBAND * np.array([1, 1, 0.5, 1, 1, 1, 1, 1, 1])])
+    drives = {"transmon": sets, "resonator": READOUT}
+    jx, nb = _both(loud_model, drives, "e", 0.3, observe_every=0.1)
+    _assert_same(jx, nb)
+    assert trace_distance(nb.final_rho[0], nb.final_rho[1]) > 1e-3
+
+
+@needs_numba
+def test_backends_agree_on_sampled_drives():
+    from demol_compiler.model.schedule import SampledLine
+    from demol_compiler.pulses.reconstruction import reconstruct_line
+    from demol_compiler.pulses.tones import baseband_from_packed
+
+    device = load_device("paper")
+    model = build_model(device, levels=(3, 5))
+    q = device.qubit("q0")
+    pieces = {}
+    for target, tone in (("transmon", SIDEBAND), ("resonator", READOUT)):
+        _, spec = q.line_for(target)
+        t = np.arange(int(round(1.0 * spec.sample_rate))) / spec.sample_rate
+        b = baseband_from_packed(t, tone, 2 * np.pi * spec.lo_frequency) / spec.full_scale
+        line = SampledLine(name=target, target=target, sample_rate=spec.sample_rate,
+                           lo_frequency=spec.lo_frequency, t0=0.0, scale=spec.full_scale,
+                           i=np.real(b).copy(), q=np.imag(b).copy())
+        pieces[target] = reconstruct_line(line)
+    jx, nb = _both(model, pieces, "e", 0.8, observe_every=0.4)
+    _assert_same(jx, nb)
+    assert np.max(np.abs(nb.populations[0, -1] - nb.populations[0, 0])) > 1e-3  # it was driven
+
+
+def test_backend_selection_errors(monkeypatch):
+    with pytest.raises(ValueError, match="unknown simulator backend 'cuda'"):
+        resolve_backend("cuda")
+    monkeypatch.setenv(backends.ENV_BACKEND, "jax")
+    assert resolve_backend(None) == "jax"
+    monkeypatch.setenv(backends.ENV_BACKEND, "fortran")
+    with pytest.raises(ValueError, match="fortran"):
+        resolve_backend(None)
+    monkeypatch.delenv(backends.ENV_BACKEND)
+    monkeypatch.setattr(backends, "numba_available", lambda: False)
+    with pytest.raises(ValueError, match=r"demol-compiler\[fast\]"):
+        resolve_backend("numba")
+    assert resolve_backend("auto") == "jax"
+
+
+def test_result_records_its_backend():
+    model = build_model(load_device("paper"), levels=(2, 3))
+    res = simulate(model, DRIVES, "e", 0.05, observe_every=None, progress=False, backend="jax")
+    assert res.backend == "jax" and res.to_dict()["backend"] == "jax"
