@@ -64,7 +64,7 @@ def ours_run(model, t_stop, initial="e", error_estimate=False, backend=None, pha
 
 
 def median_run(model, t_stop, repeats, **kw):
-    ours_run(model, min(t_stop, 0.5), **kw)  # compile / warm the caches
+    ours_run(model, t_stop, **kw)  # compile (jax compiles per step count) and warm the caches
     times, res = [], None
     for _ in range(repeats):
         t, res = ours_run(model, t_stop, **kw)

@@ -75,14 +75,19 @@ def _chunk_size(n: int, progress: bool) -> int:
 
 
 def _workers(batch: int, backend: str) -> int:
-    """Threads for a batch on CPU: one state per thread, up to the core count. Both CPU
-    paths release the GIL, and one 5 x 25 state does not keep two cores busy: two states in
-    two threads ran 2.3x the single-state throughput on this 2-core machine (jax)."""
+    """Threads for a batch on CPU, one state per thread. Both CPU paths release the GIL, and one
+    5 x 25 state keeps about one core busy: two states in two threads ran 2.3x the single-state
+    throughput on this 2-core machine (jax). The fused kernels give every state its own thread
+    up to twice the core count, so that e.g. three states on two cores share the cores evenly
+    instead of the third running alone at the end."""
     from .integrate import batch_mode
 
+    cores = os.cpu_count() or 1
     if batch <= 1 or (backend == "jax" and batch_mode() != "map"):  # 'map' is the CPU mode
         return 1
-    return max(1, min(batch, os.cpu_count() or 1))
+    if backend == "numba" and batch <= 2 * cores:
+        return batch
+    return max(1, min(batch, cores))
 
 
 def _slice_params(p, flag: bool, sl: slice):
