@@ -93,6 +93,10 @@ class NumbaRunner:
         self.yi = np.zeros((d, d), np.complex128)
         self.u = np.zeros((d, d), np.complex128)
         self.m = np.zeros((d, d), np.complex128)
+        self.cvec = np.zeros(nq + nr - 2, np.complex128)
+        self.c_dn = np.zeros((nq, d), np.complex128)
+        r_level = np.arange(d) % nr
+        self.w = np.where(r_level < nr - 1, np.sqrt(np.minimum(r_level, nr - 2) + 1.0), 0.0)
 
     def stage_times(self, n0: int, steps: int) -> np.ndarray:
         """(steps, n_st) stage times (ns): (step index + c_i) * dt, as in `integrate`."""
@@ -106,5 +110,5 @@ class NumbaRunner:
                                    np.ascontiguousarray(omega_r, dtype=np.float64), self.a, self.b, self.c,
                                    self.e, self.n_st, tb.N_STAGES_SOLUTION, self.with_error, m.n_q, m.n_r,
                                    self.sq, self.sr, self.w_tr, self.consts, self.diag, self.ks, self.yi,
-                                   self.u, self.m)
+                                   self.u, self.m, self.cvec, self.c_dn, self.w)
         return float(err)

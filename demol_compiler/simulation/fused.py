@@ -24,14 +24,21 @@ _JIT = dict(fastmath=True, nogil=True, cache=True)
 
 
 @nb.njit(**_JIT)
-def rhs(t, rho, omega_q, omega_r, out, u, m, nq, nr, sq, sr, w_tr, consts, diag):
-    """out = d rho_I / dt at time t (ns); u, m: (D, D) work buffers.
-    consts = [g, w_r, delta, kq_dn, kq_up, kr_dn, kr_up] (rad/ns)."""
+def rhs(t, rho, omega_q, omega_r, out, u, m, cvec, c_dn, w, nq, nr, sq, sr, w_tr, consts, diag):
+    """out = d rho_I / dt at time t (ns). Work buffers (no allocation per call): u, m (D, D);
+    cvec (N_q + N_r - 2,) and c_dn (N_q, D) complex. w (D,): w[k] = sqrt(r + 1) for the
+    resonator level r = k % N_r < N_r - 1, else 0. consts = [g, w_r, delta, kq_dn, kq_up,
+    kr_dn, kr_up] (rad/ns)."""
     g, w_r, delta = consts[0], consts[1], consts[2]
     kq_dn, kq_up, kr_dn, kr_up = consts[3], consts[4], consts[5], consts[6]
     d = nq * nr
-    cq = sq * np.exp(-1j * w_tr * t)  # <n| a_q(t) |n+1>
-    cr = sr * np.exp(-1j * w_r * t)  # <m| a_r(t) |m+1>
+    cq = cvec[: nq - 1]  # <n| a_q(t) |n+1>
+    cr = cvec[nq - 1:]  # <m| a_r(t) |m+1>
+    for n in range(nq - 1):
+        cq[n] = sq[n] * np.exp(-1j * w_tr[n] * t)
+    phase_r = np.exp(-1j * w_r * t)
+    for n in range(nr - 1):
+        cr[n] = sr[n] * phase_r
     # u = X_q(t) rho
     for a in range(d):
         q = a // nr
@@ -55,17 +62,14 @@ def rhs(t, rho, omega_q, omega_r, out, u, m, nq, nr, sq, sr, w_tr, consts, diag)
             m[a, k] = mq * u[a, k] + glo * u[ia, k] + olo * rho[ia, k] + gup * u[ib, k] + oup * rho[ib, k]
     # coefficients of the jumps: a_q rho a_q^dag carries e^{-i delta (i - j) t} (row level i,
     # column level j); the resonator's jumps are frame invariant
-    c_dn = np.zeros((nq, d), np.complex128)  # kq_dn sqrt(i+1) sqrt(j+1) e^{-i delta (i-j) t}, j = k // nr
+    # c_dn[i, k] = kq_dn sqrt(i+1) sqrt(j+1) e^{-i delta (i-j) t}, j = k // nr (0 on the top levels)
+    c_dn[:, :] = 0.0
     for i in range(nq - 1):
         for j in range(nq - 1):
             c = kq_dn * sq[i] * sq[j] * np.exp(-1j * delta * (i - j) * t)
             for k in range(j * nr, (j + 1) * nr):
                 c_dn[i, k] = c
     up_ratio = kq_up / kq_dn if kq_dn != 0.0 else 0.0
-    w = np.zeros(d)  # w[k] = sqrt(r2 + 1) for r2 = k % nr < nr - 1, else 0
-    for k in range(d):
-        if k % nr < nr - 1:
-            w[k] = sr[k % nr]
     # out = m + m^dag + diag o rho (anti-commutators, dephasing) + jumps, row by row
     for a in range(d):
         for k in range(d):
@@ -103,7 +107,7 @@ def _combine(y, ks, coeffs, n, scale, out):
 
 @nb.njit(**_JIT)
 def interval(y, n0, dt, omega_q, omega_r, a_mat, b_vec, c_vec, e_vec, n_st, n_sol, with_error,
-             nq, nr, sq, sr, w_tr, consts, diag, ks, yi, u, m):
+             nq, nr, sq, sr, w_tr, consts, diag, ks, yi, u, m, cvec, c_dn, w):
     """Advance y (D, D) in place by omega_q.shape[0] Verner steps from step index n0;
     omega_q/omega_r: drive values (rad/ns) at the stage times (steps, n_st). Returns the sum
     over steps of the Frobenius norm of the embedded local-error estimate (0 without)."""
@@ -113,8 +117,8 @@ def interval(y, n0, dt, omega_q, omega_r, a_mat, b_vec, c_vec, e_vec, n_st, n_so
         n = n0 + s
         for i in range(n_st):
             _combine(y, ks, a_mat[i], i, dt, yi)
-            rhs((n + c_vec[i]) * dt, yi, omega_q[s, i], omega_r[s, i], ks[i], u, m, nq, nr, sq, sr,
-                w_tr, consts, diag)
+            rhs((n + c_vec[i]) * dt, yi, omega_q[s, i], omega_r[s, i], ks[i], u, m, cvec, c_dn, w, nq, nr,
+                sq, sr, w_tr, consts, diag)
         if with_error:
             acc = 0.0
             for a in range(d):
