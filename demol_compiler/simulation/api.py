@@ -171,12 +171,12 @@ def _jax_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error
 
 
 def _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, bq, br, chunk, advance_bar):
-    from .backends import NumbaRunner
+    from .backends import runner_for_this_thread
 
     nq, nr, d = model.n_q, model.n_r, model.dim
 
     def run_group(sl: slice):
-        runner = NumbaRunner(model, dt, with_error)  # own work buffers: one per thread
+        runner = runner_for_this_thread(model, dt, with_error)  # own work buffers: one per thread
         rhos, errs, per_state = [], [], []
         for b in range(sl.start, sl.stop):
             pqb = pq[b] if bq else pq

@@ -11,6 +11,7 @@ variable DEMOL_SIM_BACKEND (jax | numba | auto) overrides the default of `simula
 from __future__ import annotations
 
 import os
+import threading
 from functools import lru_cache
 
 import numpy as np
@@ -18,7 +19,7 @@ import numpy as np
 from . import tableau as tb
 from .operators import LindbladModel
 
-__all__ = ["BACKENDS", "ENV_BACKEND", "numba_available", "resolve_backend", "NumbaRunner"]
+__all__ = ["BACKENDS", "ENV_BACKEND", "numba_available", "resolve_backend", "NumbaRunner", "runner_for_this_thread"]
 
 BACKENDS = ("auto", "jax", "numba")
 ENV_BACKEND = "DEMOL_SIM_BACKEND"
@@ -112,3 +113,17 @@ class NumbaRunner:
                                    self.sq, self.sr, self.w_tr, self.consts, self.diag, self.ks, self.yi,
                                    self.u, self.m, self.cvec, self.c_dn, self.w)
         return float(err)
+
+
+_local = threading.local()
+
+
+def runner_for_this_thread(model: LindbladModel, dt: float, with_error: bool) -> NumbaRunner:
+    """This thread's runner for (model, dt, with_error), reused across calls: its work buffers
+    (about 3.5 MB at 5 x 25) are then not re-allocated and re-faulted for every simulation."""
+    key = (id(model), float(dt), bool(with_error))
+    cached = getattr(_local, "runner", None)
+    if cached is None or cached[0] != key or cached[1].model is not model:
+        cached = (key, NumbaRunner(model, dt, with_error))
+        _local.runner = cached
+    return cached[1]
