@@ -14,6 +14,7 @@ from pathlib import Path
 from demol_compiler.model.atomic import write_json
 from demol_compiler.schedule import load_schedule
 from demol_compiler.simulation import build_model
+from demol_compiler.simulation.backends import resolve_backend
 from demol_compiler.verification.verify import stage_checks
 
 
@@ -28,7 +29,7 @@ def main(argv=None) -> int:
     t0 = time.perf_counter()
     stages, _, _ = stage_checks(schedule, build_model(schedule.device, schedule.timed.qubit, levels), levels)
     report = {"levels": list(levels), "stages": stages, "wall_time_s": time.perf_counter() - t0,
-              "schedule": str(args.schedule)}
+              "schedule": str(args.schedule), "simulator_backend": resolve_backend(None)}
     write_json(args.out, report, "stage checks")
     print(json.dumps(report, indent=1))
     return 0

@@ -17,7 +17,7 @@ from functools import lru_cache
 import numpy as np
 
 from . import tableau as tb
-from .operators import LindbladModel
+from .operators import LindbladModel, dissipator_diagonal, jump_rates
 
 __all__ = ["BACKENDS", "ENV_BACKEND", "numba_available", "resolve_backend", "NumbaRunner", "runner_for_this_thread"]
 
@@ -49,28 +49,10 @@ def resolve_backend(requested: str | None) -> str:
     return choice
 
 
-def _diag_matrix(model: LindbladModel) -> np.ndarray:
-    """Coefficient D (D, D) of the diagonal part D o rho of the dissipator: -(1/2) of the
-    anti-commutator rates plus the dephasing terms (the same as `rhs.make_rhs`)."""
-    nq, nr = model.n_q, model.n_r
-    nqv = np.arange(nq, dtype=np.float64)
-    nrv = np.arange(nr, dtype=np.float64)
-    kq_dn, kq_up = model.kappa_q * (1.0 + model.nth_q), model.kappa_q * model.nth_q
-    kr_dn, kr_up = model.kappa_r * (1.0 + model.nth_r), model.kappa_r * model.nth_r
-    up_q = np.where(nqv < nq - 1, nqv + 1.0, 0.0)
-    up_r = np.where(nrv < nr - 1, nrv + 1.0, 0.0)
-    gam_q = kq_dn * nqv + kq_up * up_q + 0.5 * model.gamma_q * nqv**2
-    gam_r = kr_dn * nrv + kr_up * up_r + 0.5 * model.gamma_r * nrv**2
-    gam = (gam_q[:, None] + gam_r[None, :]).ravel()
-    dq = np.repeat(nqv, nr)
-    dr = np.tile(nrv, nq)
-    return (0.5 * model.gamma_q * np.outer(dq, dq) + 0.5 * model.gamma_r * np.outer(dr, dr)
-            - 0.5 * (gam[:, None] + gam[None, :]))
-
-
 class NumbaRunner:
-    """Integrates one state at a time with the fused kernels; `advance` is thread safe per
-    instance (each instance owns its work buffers), so a batch uses one runner per thread."""
+    """Integrates one state at a time with the fused kernels. An instance owns its work
+    buffers and must not be used by two threads at once: each thread takes its own
+    (`runner_for_this_thread`)."""
 
     def __init__(self, model: LindbladModel, dt: float, with_error: bool):
         from . import fused
@@ -86,10 +68,8 @@ class NumbaRunner:
         self.sq = np.sqrt(np.arange(1, nq, dtype=np.float64))
         self.sr = np.sqrt(np.arange(1, nr, dtype=np.float64))
         self.w_tr = np.asarray(model.transmon_transitions(), dtype=np.float64)
-        self.consts = np.array([model.g, model.omega_r, model.delta,
-                                model.kappa_q * (1.0 + model.nth_q), model.kappa_q * model.nth_q,
-                                model.kappa_r * (1.0 + model.nth_r), model.kappa_r * model.nth_r])
-        self.diag = np.ascontiguousarray(_diag_matrix(model))
+        self.consts = np.array([model.g, model.omega_r, model.delta, *jump_rates(model)])
+        self.diag = np.ascontiguousarray(dissipator_diagonal(model).reshape(d, d))
         self.ks = np.zeros((self.n_st, d, d), np.complex128)
         self.yi = np.zeros((d, d), np.complex128)
         self.u = np.zeros((d, d), np.complex128)

@@ -151,6 +151,32 @@ def collapse_operators(model: LindbladModel) -> list[np.ndarray]:
     return [c for c in out if np.any(c)]
 
 
+def jump_rates(model: LindbladModel) -> tuple[float, float, float, float]:
+    """(kq_dn, kq_up, kr_dn, kr_up) (1/ns): the rates of D[a_q], D[a_q^dag], D[a_r],
+    D[a_r^dag] in Eq. (3), kappa (1 + n_th) down and kappa n_th up."""
+    return (model.kappa_q * (1.0 + model.nth_q), model.kappa_q * model.nth_q,
+            model.kappa_r * (1.0 + model.nth_r), model.kappa_r * model.nth_r)
+
+
+def dissipator_diagonal(model: LindbladModel) -> np.ndarray:
+    """C (N_q, N_r, N_q, N_r) with the non-jump part of the dissipator equal to C o rho: minus
+    half the anti-commutator rates plus the dephasing terms (gamma/2) n_i n_j (1/ns). On the top
+    level of each truncated mode a a^dag counts as 0 instead of n + 1, so that the truncated
+    thermal channel stays trace preserving. Frame invariant; shared by both solver kernels."""
+    nq, nr = model.n_q, model.n_r
+    kq_dn, kq_up, kr_dn, kr_up = jump_rates(model)
+    nqv = np.arange(nq, dtype=np.float64)
+    nrv = np.arange(nr, dtype=np.float64)
+    up_q = np.where(nqv < nq - 1, nqv + 1.0, 0.0)
+    up_r = np.where(nrv < nr - 1, nrv + 1.0, 0.0)
+    gam_q = kq_dn * nqv + kq_up * up_q + 0.5 * model.gamma_q * nqv**2
+    gam_r = kr_dn * nrv + kr_up * up_r + 0.5 * model.gamma_r * nrv**2
+    gam = gam_q[:, None] + gam_r[None, :]
+    return (0.5 * model.gamma_q * nqv[:, None, None, None] * nqv[None, None, :, None]
+            + 0.5 * model.gamma_r * nrv[None, :, None, None] * nrv[None, None, None, :]
+            - 0.5 * (gam[:, :, None, None] + gam[None, None, :, :]))
+
+
 def bare_energies(model: LindbladModel) -> np.ndarray:
     """Diagonal of H0 in the flattened basis, E_q(n_q) + w_r n_r (rad/ns)."""
     return (model.transmon_energies()[:, None] + model.resonator_energies()[None, :]).reshape(-1)

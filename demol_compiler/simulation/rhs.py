@@ -21,7 +21,7 @@ from jax import lax
 
 BARRIER = lax.optimization_barrier
 
-from .operators import LindbladModel
+from .operators import LindbladModel, dissipator_diagonal, jump_rates
 
 __all__ = ["make_rhs", "hamiltonian_action"]
 
@@ -73,31 +73,12 @@ def make_rhs(model: LindbladModel):
     """rhs(t, rho, omega_q, omega_r) -> d rho_I / dt for rho_I of shape (N_q, N_r, N_q, N_r)."""
     nq, nr = model.n_q, model.n_r
     h_act, sq, sr, w_tr = hamiltonian_action(model)
-    nqv = np.arange(nq, dtype=np.float64)
-    nrv = np.arange(nr, dtype=np.float64)
-    kq_dn, kq_up = model.kappa_q * (1.0 + model.nth_q), model.kappa_q * model.nth_q
-    kr_dn, kr_up = model.kappa_r * (1.0 + model.nth_r), model.kappa_r * model.nth_r
-    # sum_k L_k^dag L_k (diagonal), per mode; a a^dag = n + 1 except 0 on the top level of
-    # the truncation (so that the truncated thermal channel stays trace preserving)
-    up_q = np.where(nqv < nq - 1, nqv + 1.0, 0.0)
-    up_r = np.where(nrv < nr - 1, nrv + 1.0, 0.0)
-    gam_q = kq_dn * nqv + kq_up * up_q + 0.5 * model.gamma_q * nqv**2
-    gam_r = kr_dn * nrv + kr_up * up_r + 0.5 * model.gamma_r * nrv**2
-    gam = gam_q[:, None] + gam_r[None, :]
-    diag = (
-        0.5 * model.gamma_q * nqv[:, None, None, None] * nqv[None, None, :, None]
-        + 0.5 * model.gamma_r * nrv[None, :, None, None] * nrv[None, None, None, :]
-        - 0.5 * (gam[:, :, None, None] + gam[None, None, :, :])
-    )
-    diag = jnp.asarray(diag)
+    kq_dn, kq_up, kr_dn, kr_up = jump_rates(model)
+    diag = jnp.asarray(dissipator_diagonal(model))
     sqq = np.outer(sq, sq)[:, None, :, None]
     srr = jnp.asarray(np.outer(sr, sr)[None, :, None, :])
     dq = np.subtract.outer(np.arange(nq - 1), np.arange(nq - 1)).astype(np.float64)[:, None, :, None]
     delta = model.delta
-    widths_dn_q = ((0, 1), (0, 0), (0, 1), (0, 0))
-    widths_up_q = ((1, 0), (0, 0), (1, 0), (0, 0))
-    widths_dn_r = ((0, 0), (0, 1), (0, 0), (0, 1))
-    widths_up_r = ((0, 0), (1, 0), (0, 0), (1, 0))
 
     def rhs(t, rho, omega_q, omega_r):
         m = -1j * h_act(t, rho, omega_q, omega_r)
