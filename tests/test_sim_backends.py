@@ -88,7 +88,7 @@ def test_backend_selection_errors(monkeypatch):
     monkeypatch.setenv(backends.ENV_BACKEND, "jax")
     assert resolve_backend(None) == "jax"
     monkeypatch.setenv(backends.ENV_BACKEND, "fortran")
-    with pytest.raises(ValueError, match="fortran"):
+    with pytest.raises(ValueError, match=r"'fortran' \(from \$DEMOL_SIM_BACKEND\)"):
         resolve_backend(None)
     monkeypatch.delenv(backends.ENV_BACKEND)
     monkeypatch.setattr(backends, "numba_available", lambda: False)

@@ -37,9 +37,10 @@ def numba_available() -> bool:
 
 def resolve_backend(requested: str | None) -> str:
     """'jax' or 'numba' for a requested backend (None: $DEMOL_SIM_BACKEND, else 'auto')."""
+    source = "" if requested or not os.environ.get(ENV_BACKEND) else f" (from ${ENV_BACKEND})"
     choice = (requested or os.environ.get(ENV_BACKEND) or "auto").strip().lower()
     if choice not in BACKENDS:
-        raise ValueError(f"unknown simulator backend {choice!r}; choose one of {', '.join(BACKENDS)}")
+        raise ValueError(f"unknown simulator backend {choice!r}{source}; choose one of {', '.join(BACKENDS)}")
     if choice == "numba" and not numba_available():
         raise ValueError('backend "numba" needs numba: pip install "demol-compiler[fast]" (or pip install numba)')
     if choice == "auto":
