@@ -175,12 +175,14 @@ def _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_err
 
     nq, nr, d = model.n_q, model.n_r, model.dim
 
+    pq_np, pr_np = _to_numpy(pq), _to_numpy(pr)
+
     def run_group(sl: slice):
         runner = runner_for_this_thread(model, dt, with_error)  # own work buffers: one per thread
         rhos, errs, per_state = [], [], []
         for b in range(sl.start, sl.stop):
-            pqb = pq[b] if bq else pq
-            prb = pr[b] if br else pr
+            pqb = pq_np[b] if bq else pq_np
+            prb = pr_np[b] if br else pr_np
             rho = np.array(rho0[b].reshape(d, d), dtype=np.complex128, order="C")
             err, obs = 0.0, []
             for k in range(n_obs):
@@ -188,7 +190,7 @@ def _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_err
                 for n0 in range(start, start + steps_per_obs, _NUMBA_BLOCK_STEPS):
                     steps = min(_NUMBA_BLOCK_STEPS, start + steps_per_obs - n0)
                     times = runner.stage_times(n0, steps)
-                    err += runner.advance(rho, n0, kq.evaluate_numpy(times, pqb), kr.evaluate_numpy(times, prb))
+                    err += runner.advance(rho, n0, kq.evaluate(times, pqb, xp=np), kr.evaluate(times, prb, xp=np))
                 obs.append(_observe_numpy(model, rho.reshape(1, nq, nr, nq, nr)))
                 if (k + 1) % chunk == 0:
                     advance_bar(1)
@@ -199,6 +201,12 @@ def _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_err
         return np.stack(rhos), np.asarray(errs), stacked
 
     return run_group
+
+
+def _to_numpy(p):
+    if p is None:
+        return None
+    return tuple(np.asarray(x, dtype=np.float64) for x in p) if isinstance(p, tuple) else np.asarray(p, dtype=np.float64)
 
 
 def _to_jax(p):

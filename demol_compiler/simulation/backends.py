@@ -102,9 +102,7 @@ _local = threading.local()
 def runner_for_this_thread(model: LindbladModel, dt: float, with_error: bool) -> NumbaRunner:
     """This thread's runner for (model, dt, with_error), reused across calls: its work buffers
     (about 3.5 MB at 5 x 25) are then not re-allocated and re-faulted for every simulation."""
-    key = (id(model), float(dt), bool(with_error))
-    cached = getattr(_local, "runner", None)
-    if cached is None or cached[0] != key or cached[1].model is not model:
-        cached = (key, NumbaRunner(model, dt, with_error))
-        _local.runner = cached
-    return cached[1]
+    runner = getattr(_local, "runner", None)
+    if runner is None or runner.model is not model or runner.dt != float(dt) or runner.with_error != bool(with_error):
+        runner = _local.runner = NumbaRunner(model, dt, with_error)
+    return runner

@@ -28,25 +28,16 @@ class DriveKind:
     kind: str
     piecewise: PiecewiseDrive | None = None
 
-    def evaluate(self, t, params):
-        """Omega(t) (rad/ns) with jax.numpy, `params` the traced part of the drive."""
-        import jax.numpy as jnp
-
+    def evaluate(self, t, params, xp=None):
+        """Omega(t) (rad/ns) with `xp` (default jax.numpy, where `params` may be traced; numpy
+        for the fused CPU kernels)."""
+        if xp is None:
+            import jax.numpy as xp
         if self.kind == "none":
-            return jnp.zeros_like(t)
+            return xp.zeros_like(t)
         if self.kind == "packed":
-            return drive_from_packed(t, params, xp=jnp)
-        return evaluate_drive(self.piecewise, t, xp=jnp, coeff_i=params[0], coeff_q=params[1])
-
-    def evaluate_numpy(self, t, params) -> np.ndarray:
-        """The same Omega(t) (rad/ns) with numpy (for the fused CPU kernels)."""
-        t = np.asarray(t, dtype=np.float64)
-        if self.kind == "none":
-            return np.zeros_like(t)
-        if self.kind == "packed":
-            return np.asarray(drive_from_packed(t, np.asarray(params, dtype=np.float64), xp=np), dtype=np.float64)
-        return np.asarray(evaluate_drive(self.piecewise, t, xp=np, coeff_i=np.asarray(params[0]),
-                                         coeff_q=np.asarray(params[1])), dtype=np.float64)
+            return drive_from_packed(t, params, xp=xp)
+        return evaluate_drive(self.piecewise, t, xp=xp, coeff_i=params[0], coeff_q=params[1])
 
 
 def split_drive(drive: Any) -> tuple[DriveKind, Any]:
