@@ -114,7 +114,7 @@ def main(argv=None) -> int:
 
     # QuTiP first (its s/ns is the yardstick), then the references for the accuracy check
     report["qutip"] = {}
-    qutip_final = {}
+    qutip_final, qutip_sns = {}, {}
     for w in args.qutip_windows:
         reps = args.repeats if w <= 5.0 else (args.qutip_repeats or 1)
         times = []
@@ -122,30 +122,29 @@ def main(argv=None) -> int:
             t, qutip_final[w] = qutip_run(model, w)
             times.append(t)
         med = statistics.median(times)
+        qutip_sns[w] = med / w
         report["qutip"][str(w)] = {"median_s": med, "s_per_ns": med / w, "repeats": reps}
         print(f"qutip {w:5.1f} ns: median {med:.2f} s over {reps} ({med / w:.3f} s/ns)")
-    qutip_sns = {w: v["s_per_ns"] for w, v in ((float(k), v) for k, v in report["qutip"].items())}
-    w_short, w_long = min(args.windows), max(args.windows)
-    _, tight = qutip_run(model, w_short, rtol=1e-9, atol=1e-11)
-    # reference for the long window: ours at half the default step (1e-8 level, checked against
-    # QuTiP rtol 1e-9 on the short window below)
+    # references: QuTiP rtol 1e-9 on the shortest window; on every other window ours at half the
+    # default step (1e-8 level), itself checked against QuTiP rtol 1e-9 on the shortest window
+    w_short = min(args.windows)
     ref_backend = backends[0]
-    _, ref_long = ours_run(model, w_long, backend=ref_backend, phase=0.5)
-    _, ref_short = ours_run(model, w_short, backend=ref_backend, phase=0.5)
-    report["reference"] = {"long_window": f"ours ({ref_backend}) at 0.5 rad per step",
-                           "its_trace_distance_to_qutip_rtol1e-9_short": trace_distance(ref_short.final_rho[0], tight)}
+    _, tight = qutip_run(model, w_short, rtol=1e-9, atol=1e-11)
+    ours_fine = {w: ours_run(model, w, backend=ref_backend, phase=0.5)[1].final_rho[0] for w in args.windows}
+    reference = {w: tight if w == w_short else ours_fine[w] for w in args.windows}
+    report["reference"] = {"other_windows": f"ours ({ref_backend}) at 0.5 rad per step",
+                           "its_trace_distance_to_qutip_rtol1e-9_short": trace_distance(ours_fine[w_short], tight)}
     for w, final in qutip_final.items():
-        ref = tight if w == w_short else (ref_long.final_rho[0] if w == w_long else None)
-        if ref is not None:
-            report["qutip"][str(w)]["trace_distance_to_reference"] = trace_distance(final, ref)
+        if w in reference:
+            report["qutip"][str(w)]["trace_distance_to_reference"] = trace_distance(final, reference[w])
     print(f"reference check: ours at 0.5 rad/step vs QuTiP rtol 1e-9 over {w_short} ns: "
           f"{report['reference']['its_trace_distance_to_qutip_rtol1e-9_short']:.2e}")
 
     def qutip_seconds(w):
         if w in qutip_sns:
             return qutip_sns[w] * w, "measured"
-        nearest = max(qutip_sns)
-        return qutip_sns[nearest] * w, f"extrapolated from {nearest} ns"
+        longest = max(qutip_sns)
+        return qutip_sns[longest] * w, f"extrapolated from {longest} ns"
 
     report["ours"] = {}
     for backend in backends:
@@ -153,8 +152,7 @@ def main(argv=None) -> int:
         for label, phase in (("default step", None), ("matched accuracy", args.matched_phase)):
             for w in args.windows:
                 med, res = median_run(model, w, args.repeats, backend=backend, phase=phase)
-                ref = tight if w == w_short else ref_long.final_rho[0]
-                dist = trace_distance(res.final_rho[0], ref)
+                dist = trace_distance(res.final_rho[0], reference[w])
                 q_s, how = qutip_seconds(w)
                 rows[f"{label} {w}"] = {"median_s": med, "s_per_ns": med / w, "dt_ns": res.dt,
                                         "trace_distance_to_reference": dist, "ratio_qutip_over_ours": q_s / med,

@@ -26,10 +26,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     levels = tuple(int(x) for x in args.levels.split(","))
     schedule = load_schedule(args.schedule)
+    backend = resolve_backend(None)
     t0 = time.perf_counter()
-    stages, _, _ = stage_checks(schedule, build_model(schedule.device, schedule.timed.qubit, levels), levels)
+    stages, _, _ = stage_checks(schedule, build_model(schedule.device, schedule.timed.qubit, levels), levels, backend)
     report = {"levels": list(levels), "stages": stages, "wall_time_s": time.perf_counter() - t0,
-              "schedule": str(args.schedule), "simulator_backend": resolve_backend(None)}
+              "schedule": str(args.schedule), "simulator_backend": backend}
     write_json(args.out, report, "stage checks")
     print(json.dumps(report, indent=1))
     return 0
