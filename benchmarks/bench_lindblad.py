@@ -9,13 +9,16 @@ runs per backend at the default step (1 rad of the fastest phase) and at matched
 (--matched-phase, 1.3 rad: trace distance <= 1e-5 over 20 ns). Prints median wall times, the
 ratio QuTiP / ours, every final state's trace distance to a reference (QuTiP rtol 1e-9 on 2 ns;
 ours at 0.5 rad per step on 20 ns, itself checked against QuTiP rtol 1e-9 on 2 ns), our s per
-simulated ns and the batch throughput.
+simulated ns and the batch throughput. The numba backend splits a single state's rows between
+the cores ($DEMOL_SIM_THREADS, default all): its matched-accuracy run is repeated on one thread
+in the same run, so both ratios are measured under the same load.
 --long: a 1.05 us forward run of the batch (g, e, e+0.1f) at 5 x 25 per backend instead.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -30,7 +33,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
 from demol_compiler.model.device import load_device  # noqa: E402
 from demol_compiler.simulation import build_model, default_dt, simulate, trace_distance  # noqa: E402
-from demol_compiler.simulation.backends import numba_available  # noqa: E402
+from demol_compiler.simulation.backends import ENV_THREADS, core_budget, numba_available, team_size  # noqa: E402
 
 # rows: start, duration, amplitude (rad/ns), t0, t1, t_rise (ns), omega (rad/ns), phase, drag
 READOUT = np.array([[0.0, 1e4, 0.3, 0.5, 1e4, 0.3, 2 * np.pi * 6.0, 0.0, 0.0]])
@@ -61,6 +64,22 @@ def ours_run(model, t_stop, initial="e", error_estimate=False, backend=None, pha
     res = simulate(model, DRIVES, initial, t_stop, dt=dt, observe_every=None, error_estimate=error_estimate,
                    progress=False, backend=backend)
     return res.wall_time, res
+
+
+@contextlib.contextmanager
+def thread_budget(threads):
+    """$DEMOL_SIM_THREADS = threads inside the block (None: unchanged)."""
+    old = os.environ.get(ENV_THREADS)
+    if threads is not None:
+        os.environ[ENV_THREADS] = str(threads)
+    try:
+        yield
+    finally:
+        if threads is not None:
+            if old is None:
+                os.environ.pop(ENV_THREADS, None)
+            else:
+                os.environ[ENV_THREADS] = old
 
 
 def median_run(model, t_stop, repeats, **kw):
@@ -147,17 +166,23 @@ def main(argv=None) -> int:
         return qutip_sns[longest] * w, f"extrapolated from {longest} ns"
 
     report["ours"] = {}
+    report["core_budget"] = core_budget()
     for backend in backends:
         rows = {}
-        for label, phase in (("default step", None), ("matched accuracy", args.matched_phase)):
+        runs = [("default step", None, None), ("matched accuracy", args.matched_phase, None)]
+        if backend == "numba" and core_budget() > 1:  # the same run on one core, for the ratio of the two
+            runs.append(("matched accuracy 1 thread", args.matched_phase, 1))
+        for label, phase, threads in runs:
             for w in args.windows:
-                med, res = median_run(model, w, args.repeats, backend=backend, phase=phase)
+                with thread_budget(threads):
+                    med, res = median_run(model, w, args.repeats, backend=backend, phase=phase)
                 dist = trace_distance(res.final_rho[0], reference[w])
                 q_s, how = qutip_seconds(w)
-                rows[f"{label} {w}"] = {"median_s": med, "s_per_ns": med / w, "dt_ns": res.dt,
+                team = 1 if backend != "numba" else (threads or team_size(1, model.dim))
+                rows[f"{label} {w}"] = {"median_s": med, "s_per_ns": med / w, "dt_ns": res.dt, "threads_per_state": team,
                                         "trace_distance_to_reference": dist, "ratio_qutip_over_ours": q_s / med,
                                         "qutip": how}
-                print(f"[{backend}] {label:16s} {w:5.1f} ns: median {med:.3f} s ({med / w:.4f} s/ns, dt "
+                print(f"[{backend}] {label:25s} {w:5.1f} ns ({team} thread{'s' if team > 1 else ''}): median {med:.3f} s ({med / w:.4f} s/ns, dt "
                       f"{res.dt:.5f} ns); trace distance to reference {dist:.1e}; qutip/ours {q_s / med:.1f}x ({how})")
         # batch throughput on the shortest window, default step
         labels = ["e", "g", "f", "e+0.1f"]

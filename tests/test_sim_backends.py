@@ -101,3 +101,76 @@ def test_result_records_its_backend():
     model = build_model(load_device("paper"), levels=(2, 3))
     res = simulate(model, DRIVES, "e", 0.05, observe_every=None, progress=False, backend="jax")
     assert res.backend == "jax" and res.to_dict()["backend"] == "jax"
+
+
+@needs_numba
+@pytest.mark.parametrize("with_error", [False, True])
+def test_rows_split_between_threads_give_the_same_state(loud_model, with_error):
+    """A state's rows split between 2 or 3 threads (spin barriers between the passes) integrate
+    to the single-thread result; the embedded error estimate is reassembled from the parts."""
+    from demol_compiler.pulses.tones import drive_from_packed
+    from demol_compiler.simulation import parse_initial
+
+    d, steps = loud_model.dim, 40
+    runner = backends.NumbaRunner(loud_model, 0.005, with_error, threads=3)
+    times = runner.stage_times(7, steps)
+    oq, orr = drive_from_packed(times, SIDEBAND), drive_from_packed(times, READOUT)
+    rho0 = np.array(parse_initial("e+0.1f", loud_model).reshape(d, d), dtype=np.complex128)
+    finals, errors = [], []
+    for team in (1, 2, 3):
+        rho = rho0.copy()
+        errors.append(runner.advance(rho, 7, oq, orr, threads=team))
+        finals.append(rho)
+    assert np.max(np.abs(finals[0] - rho0)) > 1e-2  # it moved
+    for team in (1, 2):
+        assert np.max(np.abs(finals[team] - finals[0])) < 1e-14
+        assert errors[team] == pytest.approx(errors[0], rel=1e-12)
+    assert (errors[0] > 0.0) == with_error
+
+
+@needs_numba
+def test_an_aborted_barrier_releases_its_waiters():
+    import threading
+
+    from demol_compiler.simulation import spin
+
+    sync = np.zeros(spin.SYNC_SIZE, np.int64)
+    result = []
+    waiter = threading.Thread(target=lambda: result.append(spin.barrier(sync, 2)), daemon=True)
+    waiter.start()  # the second member never arrives
+    waiter.join(0.2)
+    assert waiter.is_alive() and sync[0] == 1
+    sync[spin.ABORT] = 1
+    waiter.join(10.0)
+    assert result == [False]
+    sync[:] = 0
+    sync[0] = 1  # the other member already arrived: passes at once
+    assert spin.barrier(sync, 2) is True
+
+
+def test_thread_budget_from_the_environment(monkeypatch):
+    monkeypatch.setenv(backends.ENV_THREADS, "4")
+    assert backends.core_budget() == 4
+    if backends.team_size(1, 125) > 1:  # not on Windows
+        assert backends.team_size(1, 128) == 4
+        assert backends.team_size(1, 125) == 3  # at least 32 rows each
+        assert backends.team_size(2, 125) == 2
+        assert backends.team_size(3, 125) == 1
+        assert backends.team_size(1, 40) == 1  # too few rows to split
+    monkeypatch.setenv(backends.ENV_THREADS, "1")
+    assert backends.team_size(1, 125) == 1
+    for bad in ("0", "two", "-3"):
+        monkeypatch.setenv(backends.ENV_THREADS, bad)
+        with pytest.raises(ValueError, match=r"\$DEMOL_SIM_THREADS must be a positive integer"):
+            backends.core_budget()
+
+
+def test_concurrent_simulations_share_the_core_budget(monkeypatch):
+    monkeypatch.setenv(backends.ENV_THREADS, "3")
+    cores = backends._Cores()
+    assert cores.claim(2) == 2
+    assert cores.claim(2) == 1  # one core left
+    assert cores.claim(2) == 1  # none left: a state still runs on its own thread
+    cores.release(1)
+    cores.release(1)
+    assert cores.claim(4) == 1

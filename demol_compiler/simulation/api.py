@@ -171,14 +171,15 @@ def _jax_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error
 
 
 def _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, bq, br, chunk, advance_bar):
-    from .backends import runner_for_this_thread
+    from .backends import runner_for_this_thread, team_size
 
     nq, nr, d = model.n_q, model.n_r, model.dim
+    team = team_size(rho0.shape[0], d)  # threads each state's rows may be split between
 
     pq_np, pr_np = _to_numpy(pq), _to_numpy(pr)
 
     def run_group(sl: slice):
-        runner = runner_for_this_thread(model, dt, with_error)  # own work buffers: one per thread
+        runner = runner_for_this_thread(model, dt, with_error, team)  # own work buffers: one per thread
         rhos, errs, per_state = [], [], []
         for b in range(sl.start, sl.stop):
             pqb = pq_np[b] if bq else pq_np

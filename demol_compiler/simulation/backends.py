@@ -50,16 +50,77 @@ def resolve_backend(requested: str | None) -> str:
     return choice
 
 
+#: Most threads one state's rows are split between, and the fewest rows each must own. Two
+#: threads measured 1.4x one (5 x 25, 2 cores, docs/benchmarks.md); more are allowed on larger
+#: machines but were not measured here.
+MAX_TEAM = 4
+MIN_TEAM_ROWS = 32
+ENV_THREADS = "DEMOL_SIM_THREADS"
+
+
+def core_budget() -> int:
+    """Cores the fused kernels may keep busy in this process: $DEMOL_SIM_THREADS, else the
+    cores this process may run on."""
+    raw = os.environ.get(ENV_THREADS, "").strip()
+    if raw:
+        try:
+            value = int(raw)
+        except ValueError:
+            value = 0
+        if value < 1:
+            raise ValueError(f"${ENV_THREADS} must be a positive integer, got {raw!r}")
+        return value
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:  # not on Linux
+        return os.cpu_count() or 1
+
+
+def team_size(batch: int, dim: int) -> int:
+    """Threads to split each state of a batch of `batch` states (D = dim rows) between: the
+    cores left over when every state has one, within MAX_TEAM and MIN_TEAM_ROWS; 1 where the
+    barrier cannot yield (Windows)."""
+    from .spin import CAN_YIELD
+
+    if not CAN_YIELD:
+        return 1
+    return max(1, min(MAX_TEAM, core_budget() // max(1, batch), dim // MIN_TEAM_ROWS))
+
+
+class _Cores:
+    """Process-wide count of busy kernel threads, so that concurrent simulations (e.g. the
+    checks of `demol verify`) split states only into cores nobody else is using."""
+
+    def __init__(self):
+        self._lock = threading.Lock()
+        self.busy = 0
+
+    def claim(self, wanted: int) -> int:
+        with self._lock:
+            granted = max(1, min(wanted, core_budget() - self.busy))
+            self.busy += granted
+            return granted
+
+    def release(self, n: int) -> None:
+        with self._lock:
+            self.busy -= n
+
+
+_cores = _Cores()
+
+
 class NumbaRunner:
-    """Integrates one state at a time with the fused kernels. An instance owns its work
-    buffers and must not be used by two threads at once: each thread takes its own
+    """Integrates one state at a time with the fused kernels, its rows split between up to
+    `threads` threads (the calling one and a pool of helpers). An instance owns its work buffers
+    and must not be used by two threads at once: each calling thread takes its own
     (`runner_for_this_thread`)."""
 
-    def __init__(self, model: LindbladModel, dt: float, with_error: bool):
+    def __init__(self, model: LindbladModel, dt: float, with_error: bool, threads: int = 1):
         from . import fused
 
         self._fused = fused
         self.model, self.dt, self.with_error = model, float(dt), bool(with_error)
+        self.threads = max(1, int(threads))
         nq, nr, d = model.n_q, model.n_r, model.dim
         self.n_st = tb.N_STAGES if with_error else tb.N_STAGES_SOLUTION
         self.a = np.ascontiguousarray(tb.A[: self.n_st, : self.n_st])
@@ -71,38 +132,85 @@ class NumbaRunner:
         self.w_tr = np.asarray(model.transmon_transitions(), dtype=np.float64)
         self.consts = np.array([model.g, model.omega_r, model.delta, *jump_rates(model)])
         self.diag = np.ascontiguousarray(dissipator_diagonal(model).reshape(d, d))
-        self.ks = np.zeros((self.n_st, d, d), np.complex128)
-        self.yi = np.zeros((d, d), np.complex128)
-        self.u = np.zeros((d, d), np.complex128)
-        self.m = np.zeros((d, d), np.complex128)
-        self.cvec = np.zeros(nq + nr - 2, np.complex128)
-        self.c_dn = np.zeros((nq, d), np.complex128)
         r_level = np.arange(d) % nr
         self.w = np.where(r_level < nr - 1, np.sqrt(np.minimum(r_level, nr - 2) + 1.0), 0.0)
+        # shared by the team
+        self.ks = np.zeros((self.n_st, d, d), np.complex128)
+        self.yi2 = np.zeros((2 if self.threads > 1 else 1, d, d), np.complex128)
+        self.m = np.zeros((d, d), np.complex128)
+        # private to each thread: u, cvec, c_dn
+        self.private = [(np.zeros((d, d), np.complex128), np.zeros(nq + nr - 2, np.complex128),
+                         np.zeros((nq, d), np.complex128)) for _ in range(self.threads)]
+        self._pool = None
+        if self.threads > 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._pool = ThreadPoolExecutor(max_workers=self.threads - 1, thread_name_prefix="demol-team")
 
     def stage_times(self, n0: int, steps: int) -> np.ndarray:
         """(steps, n_st) stage times (ns): (step index + c_i) * dt, as in `integrate`."""
         return (np.arange(n0, n0 + steps, dtype=np.float64)[:, None] + self.c[None, :]) * self.dt
 
-    def advance(self, rho: np.ndarray, n0: int, omega_q: np.ndarray, omega_r: np.ndarray) -> float:
+    def advance(self, rho: np.ndarray, n0: int, omega_q: np.ndarray, omega_r: np.ndarray,
+                threads: int | None = None) -> float:
         """Advance rho (D, D, complex128, C-contiguous) in place by omega_q.shape[0] steps
-        from step index n0; returns the summed embedded error estimate (0 without)."""
-        m = self.model
-        err = self._fused.interval(rho, int(n0), self.dt, np.ascontiguousarray(omega_q, dtype=np.float64),
-                                   np.ascontiguousarray(omega_r, dtype=np.float64), self.a, self.b, self.c,
-                                   self.e, self.n_st, tb.N_STAGES_SOLUTION, self.with_error, m.n_q, m.n_r,
-                                   self.sq, self.sr, self.w_tr, self.consts, self.diag, self.ks, self.yi,
-                                   self.u, self.m, self.cvec, self.c_dn, self.w)
-        return float(err)
+        from step index n0; returns the summed embedded error estimate (0 without). The rows
+        are split between `threads` threads (default: as many of this runner's as there are
+        idle cores, `_cores`)."""
+        from .spin import ABORT, SYNC_SIZE
+
+        wanted = self.threads if threads is None else max(1, min(int(threads), self.threads))
+        team = _cores.claim(wanted) if threads is None else wanted
+        try:
+            oq = np.ascontiguousarray(omega_q, dtype=np.float64)
+            orr = np.ascontiguousarray(omega_r, dtype=np.float64)
+            sync = np.zeros(SYNC_SIZE, np.int64)
+            err_sq = np.zeros((team, oq.shape[0]))
+            m = self.model
+
+            def run(tid: int) -> bool:
+                u, cvec, c_dn = self.private[tid]
+                return self._fused.interval(tid, team, sync, rho, int(n0), self.dt, oq, orr, self.a, self.b,
+                                            self.c, self.e, self.n_st, tb.N_STAGES_SOLUTION, self.with_error,
+                                            m.n_q, m.n_r, self.sq, self.sr, self.w_tr, self.consts, self.diag,
+                                            self.ks, self.yi2, self.m, err_sq, u, cvec, c_dn, self.w)
+
+            if team == 1:
+                run(0)
+            else:
+                def member(tid: int) -> bool:
+                    try:
+                        return run(tid)
+                    except BaseException:
+                        sync[ABORT] = 1  # release the others waiting at a barrier
+                        raise
+
+                helpers = []
+                try:
+                    for tid in range(1, team):
+                        helpers.append(self._pool.submit(member, tid))
+                except BaseException:
+                    sync[ABORT] = 1
+                    for h in helpers:
+                        h.result()
+                    raise
+                finished = member(0)
+                if not (all([h.result() for h in helpers]) and finished):  # result() re-raises
+                    raise RuntimeError("the fused solver's thread team was aborted")
+        finally:
+            if threads is None:
+                _cores.release(team)
+        return self.dt * float(np.sum(np.sqrt(err_sq.sum(axis=0)))) if self.with_error else 0.0
 
 
 _local = threading.local()
 
 
-def runner_for_this_thread(model: LindbladModel, dt: float, with_error: bool) -> NumbaRunner:
-    """This thread's runner for (model, dt, with_error), reused across calls: its work buffers
-    (about 3.5 MB at 5 x 25) are then not re-allocated and re-faulted for every simulation."""
+def runner_for_this_thread(model: LindbladModel, dt: float, with_error: bool, threads: int = 1) -> NumbaRunner:
+    """This thread's runner for (model, dt, with_error, threads), reused across calls: its work
+    buffers (about 4 MB at 5 x 25) and thread pool are then not re-created for every simulation."""
     runner = getattr(_local, "runner", None)
-    if runner is None or runner.model is not model or runner.dt != float(dt) or runner.with_error != bool(with_error):
-        runner = _local.runner = NumbaRunner(model, dt, with_error)
+    if (runner is None or runner.model is not model or runner.dt != float(dt)
+            or runner.with_error != bool(with_error) or runner.threads != max(1, int(threads))):
+        runner = _local.runner = NumbaRunner(model, dt, with_error, threads)
     return runner
