@@ -178,11 +178,12 @@ def main(argv=None) -> int:
                     med, res = median_run(model, w, args.repeats, backend=backend, phase=phase)
                 dist = trace_distance(res.final_rho[0], reference[w])
                 q_s, how = qutip_seconds(w)
-                team = 1 if backend != "numba" else (threads or team_size(1, model.dim))
+                team = (threads or team_size(1, model.dim)) if backend == "numba" else None  # jax: XLA's pool
                 rows[f"{label} {w}"] = {"median_s": med, "s_per_ns": med / w, "dt_ns": res.dt, "threads_per_state": team,
                                         "trace_distance_to_reference": dist, "ratio_qutip_over_ours": q_s / med,
                                         "qutip": how}
-                print(f"[{backend}] {label:25s} {w:5.1f} ns ({team} thread{'s' if team > 1 else ''}): median {med:.3f} s ({med / w:.4f} s/ns, dt "
+                threads_txt = "" if team is None else f" ({team} thread{'s' if team > 1 else ''})"
+                print(f"[{backend}] {label:25s} {w:5.1f} ns{threads_txt}: median {med:.3f} s ({med / w:.4f} s/ns, dt "
                       f"{res.dt:.5f} ns); trace distance to reference {dist:.1e}; qutip/ours {q_s / med:.1f}x ({how})")
         # batch throughput on the shortest window, default step
         labels = ["e", "g", "f", "e+0.1f"]
