@@ -174,3 +174,42 @@ def test_concurrent_simulations_share_the_core_budget(monkeypatch):
     cores.release(1)
     cores.release(1)
     assert cores.claim(4) == 1
+
+
+@needs_numba
+def test_simulate_splits_a_lone_state_between_idle_cores(monkeypatch):
+    """Through `simulate`: a single state of 66 rows forms a team of 2 when 2 cores are free, and
+    gives the one-thread result."""
+    model = build_model(load_device("paper"), levels=(3, 22))
+    claims = []
+
+    class Recording(backends._Cores):
+        def claim(self, wanted):
+            granted = super().claim(wanted)
+            claims.append(granted)
+            return granted
+
+    monkeypatch.setattr(backends, "_cores", Recording())
+    runs = {}
+    for budget in ("1", "2"):
+        monkeypatch.setenv(backends.ENV_THREADS, budget)
+        claims.clear()
+        runs[budget] = simulate(model, DRIVES, "e", 0.2, observe_every=0.1, error_estimate=True, progress=False,
+                                backend="numba")
+        assert set(claims) == {int(budget) if backends.team_size(1, model.dim) > 1 else 1}
+    assert backends._cores.busy == 0  # every claim released
+    _assert_same(runs["1"], runs["2"], tol=1e-14)
+    assert runs["2"].integration_error == pytest.approx(runs["1"].integration_error, rel=1e-12)
+
+
+def test_thread_cap_limits_the_states_run_at_once(monkeypatch):
+    from demol_compiler.simulation.api import _workers
+
+    monkeypatch.delenv(backends.ENV_THREADS, raising=False)
+    import os
+
+    assert _workers(3, "numba") == (3 if (os.cpu_count() or 1) >= 2 else 1)  # a thread per state, to 2x the cores
+    monkeypatch.setenv(backends.ENV_THREADS, "1")
+    assert _workers(3, "numba") == 1
+    monkeypatch.setenv(backends.ENV_THREADS, "2")
+    assert _workers(3, "numba") == 2

@@ -79,14 +79,18 @@ def _workers(batch: int, backend: str) -> int:
     5 x 25 state keeps about one core busy: two states in two threads ran 2.3x the single-state
     throughput on this 2-core machine (jax). The fused kernels give every state its own thread
     up to twice the core count, so that e.g. three states on two cores share the cores evenly
-    instead of the third running alone at the end."""
+    instead of the third running alone at the end; $DEMOL_SIM_THREADS caps them."""
+    from .backends import ENV_THREADS, core_budget
     from .integrate import batch_mode
 
     cores = os.cpu_count() or 1
     if batch <= 1 or (backend == "jax" and batch_mode() != "map"):  # 'map' is the CPU mode
         return 1
-    if backend == "numba" and batch <= 2 * cores:
-        return batch
+    if backend == "numba":
+        if os.environ.get(ENV_THREADS, "").strip():  # a hard cap on the kernels' threads
+            return max(1, min(batch, core_budget()))
+        if batch <= 2 * cores:
+            return batch
     return max(1, min(batch, cores))
 
 
