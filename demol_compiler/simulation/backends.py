@@ -50,9 +50,9 @@ def resolve_backend(requested: str | None) -> str:
     return choice
 
 
-#: Most threads one state's rows are split between, and the fewest rows each must own. Two
-#: threads measured 1.4x one (5 x 25, 2 cores, docs/benchmarks.md); more are allowed on larger
-#: machines but were not measured here.
+#: Most threads one state's rows are split between, and the fewest rows each must own (both
+#: chosen, not tuned). Two threads measured 1.44-1.58x one (5 x 25, 2 cores, docs/benchmarks.md);
+#: teams of 3 and 4 are allowed on larger machines but were not timed here.
 MAX_TEAM = 4
 MIN_TEAM_ROWS = 32
 ENV_THREADS = "DEMOL_SIM_THREADS"
