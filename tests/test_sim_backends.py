@@ -132,25 +132,34 @@ def test_rows_split_between_threads_give_the_same_state(loud_model, with_error):
 def test_an_aborted_barrier_releases_its_waiters():
     import threading
 
-    from demol_compiler.simulation import spin
+    from demol_compiler.simulation import fused
 
-    sync = np.zeros(spin.SYNC_SIZE, np.int64)
+    sync = np.zeros(fused.SYNC_SIZE, np.int64)
     result = []
-    waiter = threading.Thread(target=lambda: result.append(spin.barrier(sync, 2)), daemon=True)
+    waiter = threading.Thread(target=lambda: result.append(fused.barrier(sync, 2)), daemon=True)
     waiter.start()  # the second member never arrives
     waiter.join(0.2)
     assert waiter.is_alive() and sync[0] == 1
-    sync[spin.ABORT] = 1
+    sync[fused.ABORT] = 1
     waiter.join(10.0)
     assert result == [False]
     sync[:] = 0
     sync[0] = 1  # the other member already arrived: passes at once
-    assert spin.barrier(sync, 2) is True
+    assert fused.barrier(sync, 2) is True
 
 
 def test_thread_budget_from_the_environment(monkeypatch):
     monkeypatch.setenv(backends.ENV_THREADS, "4")
     assert backends.core_budget() == 4
+    for bad in ("0", "two", "-3"):
+        monkeypatch.setenv(backends.ENV_THREADS, bad)
+        with pytest.raises(ValueError, match=r"\$DEMOL_SIM_THREADS must be a positive integer"):
+            backends.core_budget()
+
+
+@needs_numba
+def test_team_size_from_cores_states_and_rows(monkeypatch):
+    monkeypatch.setenv(backends.ENV_THREADS, "4")
     if backends.team_size(1, 125) > 1:  # not on Windows
         assert backends.team_size(1, 128) == 4
         assert backends.team_size(1, 125) == 3  # at least 32 rows each
@@ -159,10 +168,6 @@ def test_thread_budget_from_the_environment(monkeypatch):
         assert backends.team_size(1, 40) == 1  # too few rows to split
     monkeypatch.setenv(backends.ENV_THREADS, "1")
     assert backends.team_size(1, 125) == 1
-    for bad in ("0", "two", "-3"):
-        monkeypatch.setenv(backends.ENV_THREADS, bad)
-        with pytest.raises(ValueError, match=r"\$DEMOL_SIM_THREADS must be a positive integer"):
-            backends.core_budget()
 
 
 def test_concurrent_simulations_share_the_core_budget(monkeypatch):

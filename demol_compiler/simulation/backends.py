@@ -79,8 +79,8 @@ def core_budget() -> int:
 def team_size(batch: int, dim: int) -> int:
     """Threads to split each state of a batch of `batch` states (D = dim rows) between: the
     cores left over when every state has one, within MAX_TEAM and MIN_TEAM_ROWS; 1 where the
-    barrier cannot yield (Windows)."""
-    from .spin import CAN_YIELD
+    barrier cannot yield (Windows). Needs numba."""
+    from .fused import CAN_YIELD
 
     if not CAN_YIELD:
         return 1
@@ -157,7 +157,7 @@ class NumbaRunner:
         from step index n0; returns the summed embedded error estimate (0 without). The rows
         are split between `threads` threads (default: as many of this runner's as there are
         idle cores, `_cores`)."""
-        from .spin import ABORT, SYNC_SIZE
+        from .fused import ABORT, SYNC_SIZE
 
         wanted = self.threads if threads is None else max(1, min(int(threads), self.threads))
         team = _cores.claim(wanted) if threads is None else wanted

@@ -11,9 +11,20 @@ round-off (tests/test_sim_backends.py).
 One state's rows can be split between a team of threads (`interval(tid, nthreads, ...)`):
 each thread owns the rows [tid * D / T, (tid + 1) * D / T) of every stage, computes the
 X_q rho rows it needs one row beyond its own, and meets the team at two barriers per stage
-(`spin.barrier`): after the stage combination (the right-hand side reads rows +-N_r, +-1 of
+(`barrier`, below): after the stage combination (the right-hand side reads rows +-N_r, +-1 of
 it) and after m = -i H_I rho (the m^dag term reads whole columns). The stage input alternates
 between two buffers so that no thread overwrites rows another may still read.
+
+The barrier: numba has no CPU atomics, so three LLVM operations are emitted directly: an atomic
+fetch-add (acq_rel), an atomic acquire load and a CPU spin hint (`pause` on x86, nothing
+elsewhere). It is a monotonic arrival counter: the n-th barrier of a team of T threads is passed
+once the counter reaches n * T, so it never needs resetting. A waiting thread spins with the hint
+for SPIN_BEFORE_YIELD rounds, then calls `sched_yield` on every round, so that a team sharing its
+cores with other work still makes progress; on Windows, where there is no `sched_yield`, no yield
+is emitted and `backends` uses one thread per state. sync is an int64 array: sync[0] the arrival
+counter; sync[ABORT] nonzero releases every waiting thread (a team member failed to start) and
+the barrier returns False. The barrier lives in this module because numba's on-disk cache of a
+kernel is invalidated only by changes to the kernel's own source file.
 
 Layout: rho is (D, D) complex128 with row index q * N_r + r. Units: t in ns, rad/ns.
 fastmath lets LLVM vectorise complex arithmetic by ignoring IEEE inf/NaN special cases; the
@@ -22,14 +33,83 @@ caller checks the final state is finite.
 
 from __future__ import annotations
 
+import platform
+import sys
+
+import llvmlite.ir as ir
 import numba as nb
 import numpy as np
+from numba import types
+from numba.core import cgutils
+from numba.extending import intrinsic
 
-from .spin import barrier
-
-__all__ = ["interval"]
+__all__ = ["interval", "barrier", "ABORT", "SYNC_SIZE", "CAN_YIELD"]
 
 _JIT = dict(fastmath=True, nogil=True, cache=True)
+
+ABORT = 8  # a separate cache line from the counter
+SYNC_SIZE = 16
+SPIN_BEFORE_YIELD = 2000
+CAN_YIELD = not sys.platform.startswith("win")
+_X86 = platform.machine().lower() in ("x86_64", "amd64", "i386", "i686")
+
+
+@intrinsic
+def _fetch_add_one(typingctx, ary):
+    """sync[0] += 1 atomically (acq_rel); returns the old value."""
+    sig = types.int64(ary)
+
+    def codegen(context, builder, signature, args):
+        data = context.make_array(signature.args[0])(context, builder, args[0]).data
+        return builder.atomic_rmw("add", data, context.get_constant(types.int64, 1), "acq_rel")
+
+    return sig, codegen
+
+
+@intrinsic
+def _load_acquire(typingctx, ary, index):
+    """sync[index] with acquire ordering: the writes before the matching release are visible."""
+    sig = types.int64(ary, types.intp)
+
+    def codegen(context, builder, signature, args):
+        data = context.make_array(signature.args[0])(context, builder, args[0]).data
+        return builder.load_atomic(builder.gep(data, [args[1]]), "acquire", 8)
+
+    return sig, codegen
+
+
+@intrinsic
+def _relax(typingctx, yield_now):
+    """A spin-wait hint; with yield_now true also sched_yield (where there is one)."""
+    sig = types.void(types.boolean)
+
+    def codegen(context, builder, signature, args):
+        if _X86:
+            pause = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.VoidType(), []),
+                                                   "llvm.x86.sse2.pause")
+            builder.call(pause, [])
+        if CAN_YIELD:
+            with builder.if_then(args[0]):
+                sched_yield = cgutils.get_or_insert_function(builder.module, ir.FunctionType(ir.IntType(32), []),
+                                                             "sched_yield")
+                builder.call(sched_yield, [])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+@nb.njit(nogil=True, cache=True)
+def barrier(sync, target):
+    """Arrive, then wait until sync[0] >= target (the n-th barrier of T threads: n * T).
+    Returns False when sync[ABORT] was set while waiting."""
+    _fetch_add_one(sync)
+    rounds = 0
+    while _load_acquire(sync, 0) < target:
+        if _load_acquire(sync, ABORT) != 0:
+            return False
+        rounds += 1
+        _relax(rounds > SPIN_BEFORE_YIELD)
+    return True
 
 
 @nb.njit(**_JIT)
@@ -130,10 +210,10 @@ def interval(tid, nthreads, sync, y, n0, dt, omega_q, omega_r, a_mat, b_vec, c_v
              with_error, nq, nr, sq, sr, w_tr, consts, diag, ks, yi2, m, err_sq, u, cvec, c_dn, w):
     """Thread tid of a team of nthreads: advance its rows of y (D, D) in place by
     omega_q.shape[0] Verner steps from step index n0. omega_q/omega_r: drive values (rad/ns) at
-    the stage times (steps, n_st). Shared by the team: sync (`spin`, zeroed before the call),
+    the stage times (steps, n_st). Shared by the team: sync (see the barrier above, zeroed before the call),
     y, ks (n_st, D, D), yi2 (2, D, D), m (D, D), err_sq (nthreads, steps): this thread's part of
     the squared Frobenius norm of each step's embedded error estimate (divided by dt^2). Private:
-    u (D, D), cvec, c_dn. Returns False if the team was aborted (`spin.ABORT`)."""
+    u (D, D), cvec, c_dn. Returns False if the team was aborted (sync[ABORT])."""
     d = nq * nr
     lo = (d * tid) // nthreads
     hi = (d * (tid + 1)) // nthreads
