@@ -119,7 +119,7 @@ def test_rows_split_between_threads_give_the_same_state(loud_model, with_error):
     finals, errors = [], []
     for team in (1, 2, 3):
         rho = rho0.copy()
-        errors.append(runner.advance(rho, 7, oq, orr, threads=team))
+        errors.append(runner.advance(rho, times, oq, orr, threads=team))
         finals.append(rho)
     assert np.max(np.abs(finals[0] - rho0)) > 1e-2  # it moved
     for team in (1, 2):

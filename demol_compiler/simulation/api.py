@@ -195,7 +195,7 @@ def _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_err
                 for n0 in range(start, start + steps_per_obs, _NUMBA_BLOCK_STEPS):
                     steps = min(_NUMBA_BLOCK_STEPS, start + steps_per_obs - n0)
                     times = runner.stage_times(n0, steps)
-                    err += runner.advance(rho, n0, kq.evaluate(times, pqb, xp=np), kr.evaluate(times, prb, xp=np))
+                    err += runner.advance(rho, times, kq.evaluate(times, pqb, xp=np), kr.evaluate(times, prb, xp=np))
                 obs.append(_observe_numpy(model, rho.reshape(1, nq, nr, nq, nr)))
                 if (k + 1) % chunk == 0:
                     advance_bar(1)

@@ -125,7 +125,6 @@ class NumbaRunner:
         self.n_st = tb.N_STAGES if with_error else tb.N_STAGES_SOLUTION
         self.a = np.ascontiguousarray(tb.A[: self.n_st, : self.n_st])
         self.b = np.ascontiguousarray(tb.B[: self.n_st])
-        self.c = np.ascontiguousarray(tb.C[: self.n_st])
         self.e = np.ascontiguousarray((tb.B - tb.B_HAT)[: self.n_st])
         self.sq = np.sqrt(np.arange(1, nq, dtype=np.float64))
         self.sr = np.sqrt(np.arange(1, nr, dtype=np.float64))
@@ -148,13 +147,13 @@ class NumbaRunner:
             self._pool = ThreadPoolExecutor(max_workers=self.threads - 1, thread_name_prefix="demol-team")
 
     def stage_times(self, n0: int, steps: int) -> np.ndarray:
-        """(steps, n_st) stage times (ns): (step index + c_i) * dt, as in `integrate`."""
-        return (np.arange(n0, n0 + steps, dtype=np.float64)[:, None] + self.c[None, :]) * self.dt
+        """(steps, n_st) stage times (ns) from step index n0, as in `integrate`."""
+        return tb.stage_times(n0, steps, self.dt, self.n_st)
 
-    def advance(self, rho: np.ndarray, n0: int, omega_q: np.ndarray, omega_r: np.ndarray,
+    def advance(self, rho: np.ndarray, times: np.ndarray, omega_q: np.ndarray, omega_r: np.ndarray,
                 threads: int | None = None) -> float:
-        """Advance rho (D, D, complex128, C-contiguous) in place by omega_q.shape[0] steps
-        from step index n0; returns the summed embedded error estimate (0 without). The rows
+        """Advance rho (D, D, complex128, C-contiguous) in place by times.shape[0] steps;
+        times: their stage times (`stage_times`), omega_q/omega_r the drives there; returns the summed embedded error estimate (0 without). The rows
         are split between `threads` threads (default: as many of this runner's as there are
         idle cores, `_cores`)."""
         from .fused import ABORT, SYNC_SIZE
@@ -162,6 +161,7 @@ class NumbaRunner:
         wanted = self.threads if threads is None else max(1, min(int(threads), self.threads))
         team = _cores.claim(wanted) if threads is None else wanted
         try:
+            ts = np.ascontiguousarray(times, dtype=np.float64)
             oq = np.ascontiguousarray(omega_q, dtype=np.float64)
             orr = np.ascontiguousarray(omega_r, dtype=np.float64)
             sync = np.zeros(SYNC_SIZE, np.int64)
@@ -170,8 +170,8 @@ class NumbaRunner:
 
             def run(tid: int) -> bool:
                 u, cvec, c_dn = self.private[tid]
-                return self._fused.interval(tid, team, sync, rho, int(n0), self.dt, oq, orr, self.a, self.b,
-                                            self.c, self.e, self.n_st, tb.N_STAGES_SOLUTION, self.with_error,
+                return self._fused.interval(tid, team, sync, rho, ts, self.dt, oq, orr, self.a, self.b,
+                                            self.e, self.n_st, tb.N_STAGES_SOLUTION, self.with_error,
                                             m.n_q, m.n_r, self.sq, self.sr, self.w_tr, self.consts, self.diag,
                                             self.ks, self.yi2, self.m, err_sq, u, cvec, c_dn, self.w)
 

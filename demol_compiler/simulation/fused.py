@@ -206,14 +206,15 @@ def _combine_rows(y, ks, coeffs, n, scale, out, lo, hi):
 
 
 @nb.njit(**_JIT)
-def interval(tid, nthreads, sync, y, n0, dt, omega_q, omega_r, a_mat, b_vec, c_vec, e_vec, n_st, n_sol,
+def interval(tid, nthreads, sync, y, times, dt, omega_q, omega_r, a_mat, b_vec, e_vec, n_st, n_sol,
              with_error, nq, nr, sq, sr, w_tr, consts, diag, ks, yi2, m, err_sq, u, cvec, c_dn, w):
     """Thread tid of a team of nthreads: advance its rows of y (D, D) in place by
-    omega_q.shape[0] Verner steps from step index n0. omega_q/omega_r: drive values (rad/ns) at
-    the stage times (steps, n_st). Shared by the team: sync (see the barrier above, zeroed before the call),
-    y, ks (n_st, D, D), yi2 (2, D, D), m (D, D), err_sq (nthreads, steps): this thread's part of
-    the squared Frobenius norm of each step's embedded error estimate (divided by dt^2). Private:
-    u (D, D), cvec, c_dn. Returns False if the team was aborted (sync[ABORT])."""
+    times.shape[0] Verner steps of size dt; times (steps, n_st): the stage times (ns,
+    `tableau.stage_times`), omega_q/omega_r: the drive values (rad/ns) at them. Shared by the
+    team: sync (see the barrier above, zeroed before the call), y, ks (n_st, D, D), yi2 (2, D, D),
+    m (D, D), err_sq (nthreads, steps): this thread's part of the squared Frobenius norm of each
+    step's embedded error estimate (divided by dt^2). Private: u (D, D), cvec, c_dn. Returns
+    False if the team was aborted (sync[ABORT])."""
     d = nq * nr
     lo = (d * tid) // nthreads
     hi = (d * (tid + 1)) // nthreads
@@ -221,8 +222,7 @@ def interval(tid, nthreads, sync, y, n0, dt, omega_q, omega_r, a_mat, b_vec, c_v
     u_hi = hi + 1 if hi < d else d
     g = consts[0]
     arrivals = 0
-    for s in range(omega_q.shape[0]):
-        n = n0 + s
+    for s in range(times.shape[0]):
         for i in range(n_st):
             yi = yi2[(s * n_st + i) % 2] if nthreads > 1 else yi2[0]
             _combine_rows(y, ks, a_mat[i], i, dt, yi, lo, hi)
@@ -230,7 +230,7 @@ def interval(tid, nthreads, sync, y, n0, dt, omega_q, omega_r, a_mat, b_vec, c_v
                 arrivals += 1
                 if not barrier(sync, arrivals * nthreads):
                     return False
-            _stage_coefficients((n + c_vec[i]) * dt, cvec, c_dn, nq, nr, sq, sr, w_tr, consts)
+            _stage_coefficients(times[s, i], cvec, c_dn, nq, nr, sq, sr, w_tr, consts)
             _u_rows(yi, u, u_lo, u_hi, cvec, nq, nr)
             _m_rows(yi, u, m, lo, hi, omega_q[s, i], omega_r[s, i], cvec, nq, nr, g)
             if nthreads > 1:

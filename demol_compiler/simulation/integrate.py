@@ -44,14 +44,12 @@ def make_interval(model: LindbladModel, kind_q: DriveKind, kind_r: DriveKind, st
     rhs = make_rhs(model)
     n_st = tb.N_STAGES if with_error else tb.N_STAGES_SOLUTION
     a = jnp.asarray(tb.A[:n_st, :n_st])
-    c = jnp.asarray(tb.C[:n_st])
     b = jnp.asarray(tb.B[:n_st])
     e = jnp.asarray((tb.B - tb.B_HAT)[:n_st])
 
     def interval(rho, n0, pq, pr):
-        idx = n0 + jnp.arange(steps)
         # stage times (steps, n_st), then all drive values at once (vectorised)
-        times = (idx[:, None].astype(jnp.float64) + c[None, :]) * dt
+        times = tb.stage_times(n0, steps, dt, n_st, xp=jnp)
         oq = kind_q.evaluate(times, pq)
         orr = kind_r.evaluate(times, pr)
 

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ORDER", "C", "A", "B", "B_HAT", "N_STAGES", "N_STAGES_SOLUTION"]
+__all__ = ["ORDER", "C", "A", "B", "B_HAT", "N_STAGES", "N_STAGES_SOLUTION", "stage_times"]
 
 ORDER = 7
 N_STAGES = 10
@@ -78,3 +78,11 @@ B_HAT = np.array([
     0.0, 0.0,
     0.02029518466335628222767054793810430358554,
 ])
+
+
+def stage_times(first_step, steps: int, dt: float, n_stages: int, xp=np):
+    """(steps, n_stages) stage times (ns) of the steps first_step .. first_step + steps - 1:
+    (step index + C_i) * dt, from the integer step index, never accumulated. first_step may be
+    a jax tracer (xp = jax.numpy)."""
+    idx = first_step + xp.arange(steps)
+    return (idx[:, None].astype(xp.float64) + xp.asarray(C[:n_stages])[None, :]) * dt
