@@ -6,6 +6,7 @@ H0 (exact; see `rhs`) and returns lab-frame density matrices.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import threading
@@ -80,15 +81,16 @@ def _workers(batch: int, backend: str) -> int:
     throughput on this 2-core machine (jax). The fused kernels give every state its own thread
     up to twice the core count, so that e.g. three states on two cores share the cores evenly
     instead of the third running alone at the end; $DEMOL_SIM_THREADS caps them."""
-    from .backends import ENV_THREADS, core_budget
+    from .backends import thread_cap
     from .integrate import batch_mode
 
     cores = os.cpu_count() or 1
     if batch <= 1 or (backend == "jax" and batch_mode() != "map"):  # 'map' is the CPU mode
         return 1
     if backend == "numba":
-        if os.environ.get(ENV_THREADS, "").strip():  # a hard cap on the kernels' threads
-            return max(1, min(batch, core_budget()))
+        cap = thread_cap()
+        if cap is not None:
+            return max(1, min(batch, cap))
         if batch <= 2 * cores:
             return batch
     return max(1, min(batch, cores))
@@ -153,7 +155,7 @@ def _jax_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error
     from .integrate import compiled_chunk
 
     fn = compiled_chunk(model, kq, kr, steps_per_obs, chunk, dt, with_error, bq, br)
-    pq_all, pr_all = _to_jax(pq), _to_jax(pr)
+    pq_all, pr_all = _cast_params(pq, jnp.asarray), _cast_params(pr, jnp.asarray)
 
     def run_group(sl: slice):
         rho = jnp.asarray(rho0[sl])
@@ -180,7 +182,8 @@ def _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_err
     nq, nr, d = model.n_q, model.n_r, model.dim
     team = team_size(rho0.shape[0], d)  # threads each state's rows may be split between
 
-    pq_np, pr_np = _to_numpy(pq), _to_numpy(pr)
+    as_f64 = functools.partial(np.asarray, dtype=np.float64)
+    pq_np, pr_np = _cast_params(pq, as_f64), _cast_params(pr, as_f64)
 
     def run_group(sl: slice):
         runner = runner_for_this_thread(model, dt, with_error, team)  # own work buffers: one per thread
@@ -208,18 +211,11 @@ def _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_err
     return run_group
 
 
-def _to_numpy(p):
+def _cast_params(p, asarray):
+    """Drive parameters (None, an array or a tuple of arrays) through `asarray`."""
     if p is None:
         return None
-    return tuple(np.asarray(x, dtype=np.float64) for x in p) if isinstance(p, tuple) else np.asarray(p, dtype=np.float64)
-
-
-def _to_jax(p):
-    import jax.numpy as jnp
-
-    if p is None:
-        return None
-    return tuple(jnp.asarray(x) for x in p) if isinstance(p, tuple) else jnp.asarray(p)
+    return tuple(asarray(x) for x in p) if isinstance(p, tuple) else asarray(p)
 
 
 def simulate(

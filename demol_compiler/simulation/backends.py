@@ -19,7 +19,8 @@ import numpy as np
 from . import tableau as tb
 from .operators import LindbladModel, dissipator_diagonal, jump_rates
 
-__all__ = ["BACKENDS", "ENV_BACKEND", "numba_available", "resolve_backend", "NumbaRunner", "runner_for_this_thread"]
+__all__ = ["BACKENDS", "ENV_BACKEND", "ENV_THREADS", "numba_available", "resolve_backend", "thread_cap", "core_budget",
+           "team_size", "NumbaRunner", "runner_for_this_thread"]
 
 BACKENDS = ("auto", "jax", "numba")
 ENV_BACKEND = "DEMOL_SIM_BACKEND"
@@ -58,18 +59,26 @@ MIN_TEAM_ROWS = 32
 ENV_THREADS = "DEMOL_SIM_THREADS"
 
 
+def thread_cap() -> int | None:
+    """$DEMOL_SIM_THREADS as a positive int, or None when it is unset."""
+    raw = os.environ.get(ENV_THREADS, "").strip()
+    if not raw:
+        return None
+    try:
+        value = int(raw)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise ValueError(f"${ENV_THREADS} must be a positive integer, got {raw!r}")
+    return value
+
+
 def core_budget() -> int:
     """Cores the fused kernels may keep busy in this process: $DEMOL_SIM_THREADS, else the
     cores this process may run on."""
-    raw = os.environ.get(ENV_THREADS, "").strip()
-    if raw:
-        try:
-            value = int(raw)
-        except ValueError:
-            value = 0
-        if value < 1:
-            raise ValueError(f"${ENV_THREADS} must be a positive integer, got {raw!r}")
-        return value
+    cap = thread_cap()
+    if cap is not None:
+        return cap
     try:
         return len(os.sched_getaffinity(0))
     except AttributeError:  # not on Linux
