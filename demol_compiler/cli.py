@@ -196,6 +196,13 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     return 0
 
 
+def _add_backend_flag(p: argparse.ArgumentParser) -> None:
+    # the names of simulation.backends.BACKENDS, spelled out so that building the parser does
+    # not import the simulation package (and jax)
+    p.add_argument("--backend", choices=("auto", "jax", "numba"), default=None,
+                   help="simulator backend (default: $DEMOL_SIM_BACKEND, else auto = numba when installed)")
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="demol", description="Compile transmon demolition measurements into AWG-ready schedules.")
     parser.add_argument("--version", action="version", version=f"demol-compiler {__version__}")
@@ -240,8 +247,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--error", choices=("embedded", "halving", "none"), default="embedded", help="integration-error estimate")
     p.add_argument("--final-rho", action="store_true", help="include the full final density matrix")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
-    p.add_argument("--backend", choices=("auto", "jax", "numba"), default=None,
-                   help="simulator backend (default: $DEMOL_SIM_BACKEND, else auto = numba when installed)")
+    _add_backend_flag(p)
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_simulate)
 
@@ -267,8 +273,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--fast", action="store_true", help="reduced truncation for a quick look (labelled in the report)")
     p.add_argument("--plots", default=None, metavar="DIR", help="write PNG figures and report.html here")
     p.add_argument("--quiet", action="store_true")
-    p.add_argument("--backend", choices=("auto", "jax", "numba"), default=None,
-                   help="simulator backend (default: $DEMOL_SIM_BACKEND, else auto = numba when installed)")
+    _add_backend_flag(p)
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_verify)
     return parser

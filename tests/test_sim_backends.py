@@ -218,3 +218,14 @@ def test_thread_cap_limits_the_states_run_at_once(monkeypatch):
     assert _workers(3, "numba") == 1
     monkeypatch.setenv(backends.ENV_THREADS, "2")
     assert _workers(3, "numba") == 2
+
+
+def test_cli_backend_choices_are_the_backends():
+    import argparse
+
+    from demol_compiler.cli import _parser
+
+    sub = next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction))
+    for name in ("simulate", "verify"):
+        flag = next(a for a in sub.choices[name]._actions if "--backend" in a.option_strings)
+        assert tuple(flag.choices) == backends.BACKENDS
