@@ -99,7 +99,9 @@ def dressed_spectrum(
 @dataclass(frozen=True)
 class Transitions:
     """Transition frequencies (GHz) the stages drive, from the dressed spectrum.
-    chi is half the qubit-state-dependent resonator shift: 2 chi = f_r|e - f_r|g."""
+    chi is half the qubit-state-dependent resonator shift: 2 chi = f_r|e - f_r|g;
+    resonator_f is the resonator frequency with the transmon in f (the shelved readout state)
+    and ef_element |<f,0|a_q + a_q^dag|e,0>| in the dressed basis (sqrt 2 for a bare Duffing)."""
 
     ge: float
     ef: float
@@ -108,7 +110,9 @@ class Transitions:
     f2_g3: float
     resonator_g: float
     resonator_e: float
+    resonator_f: float
     chi: float
+    ef_element: float
     n_th_transmon: float
     n_th_resonator: float
 
@@ -131,6 +135,13 @@ def transitions(
     return _transitions_of(dressed_spectrum(device, qubit, levels, static_drive), device, qubit)
 
 
+def _dressed_element(s: DressedSpectrum, upper: tuple[int, int], lower: tuple[int, int]) -> float:
+    """|<upper| a_q + a_q^dag |lower>| between two dressed eigenstates."""
+    xq, _ = drive_operators(*s.levels)
+    u, l = s.vectors[:, s.index(*upper)], s.vectors[:, s.index(*lower)]
+    return float(abs(u.conj() @ xq @ l))
+
+
 def _transitions_of(s: DressedSpectrum, device: DeviceSpec, qubit: str) -> Transitions:
     g, e, f = 0, 1, 2
     res_g = s.frequency((g, 1), (g, 0))
@@ -144,7 +155,9 @@ def _transitions_of(s: DressedSpectrum, device: DeviceSpec, qubit: str) -> Trans
         f2_g3=s.frequency((f, 2), (g, 3)),
         resonator_g=res_g,
         resonator_e=res_e,
+        resonator_f=s.frequency((f, 1), (f, 0)),
         chi=0.5 * (res_e - res_g),
+        ef_element=_dressed_element(s, (f, 0), (e, 0)),
         n_th_transmon=nth_q,
         n_th_resonator=nth_r,
     )

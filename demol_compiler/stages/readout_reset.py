@@ -8,6 +8,15 @@ complex amplitudes solve the weighted (w_g > w_e, as the paper's Phi_reset), lig
 regularised least-squares problem that empties the cavity for both qubit states at the end
 of the window, bring both pointer states back to the origin. Cavity model of <a_r> in the frame of the drive:
 d beta/dt = -(i D_s + kappa/2 + gamma/4) beta - i c*/2 (the dephasing damps <a_r> too).
+
+Shelving (option `shelve`, default 1): an ef pi pulse on the transmon line at the start of
+the window moves e to f before the pointer states separate, so the readout compares the
+resonator frequencies with the transmon in g and in f (2 chi_gf = 7.8 MHz on the paper
+device against 2 chi_ge = 3.1 MHz). Under the resonator dephasing of Table 1 the
+integrated-signal noise grows with the pointer amplitude, and the SNR is set by the angle
+between the pointer states rather than by the photon number (docs/readout.md), so the larger
+shift is worth about 2.5x in SNR. This is a demolition measurement: the shelved population
+is removed by Stage II's f0 -> g1 sideband, which the protocol runs anyway.
 """
 
 from __future__ import annotations
@@ -18,11 +27,12 @@ import numpy as np
 
 from ..conventions import TWO_PI
 from ..model.schedule import StageBlock
+from ..errors import PipelineError
 from ..pipeline.hookspecs import PassRegistration, hookimpl
 from .common import flat_top_tone
 from ..pulses.envelopes import flat_top_erf
 
-OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g")
+OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g", "shelve", "shelve_duration")
 #: Steady-state photon number of the QR tone and the fraction of the window it is on. The
 #: resonator dephasing of Table 1 makes qubit transitions grow with the photon number (g -> e
 #: 1.6 / 3.0 / 4.3 % at 2 / 4 / 6 photons, QR on for half the window), so the reset fidelity
@@ -30,13 +40,19 @@ OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g")
 #: (4, 0.6) gave F_g/F_e 0.889/0.799 and d_max 0.42; (6, 0.5) gives 0.923/0.835 at d_max 0.41.
 DEFAULT_PHOTONS = 6.0
 DEFAULT_READOUT_FRACTION = 0.5
+#: The ef pi pulse: a flat-top erf tone of this length (ns) and rise time at the start of the window.
+DEFAULT_SHELVE_DURATION = 24.0
+SHELVE_RISE = 2.0
+QR_START_FRACTION = 0.5
 
 
-def _cavity_response(envelope: np.ndarray, dt: float, detuning: float, damping: float) -> complex:
-    """beta(T) for d beta/dt = -(i D + damping) beta - i E(t)/2, exact for piecewise-linear E.
+def _cavity_response(envelope: np.ndarray, dt: float, detuning, damping: float) -> complex:
+    """beta(T) for d beta/dt = -(i D(t) + damping) beta - i E(t)/2, exact for piecewise-linear E
+    and D constant on each step. `detuning` (rad/ns) is a number or an array on the grid;
     `damping` is the decay rate of <a_r>: kappa/2 + gamma/4 (the (gamma/2) D[n] dephasing
     damps the coherent amplitude at gamma/4)."""
-    lam = -(1j * detuning + damping)
+    detuning = np.broadcast_to(np.asarray(detuning, dtype=float), envelope.shape)
+    lam = -(1j * detuning[:-1] + damping)
     decay = np.exp(lam * dt)
     # exact one-step propagation with E linear on each step
     phi1 = (decay - 1.0) / lam
@@ -44,27 +60,42 @@ def _cavity_response(envelope: np.ndarray, dt: float, detuning: float, damping: 
     beta = 0.0 + 0.0j
     for k in range(envelope.shape[0] - 1):
         e0, e1 = envelope[k], envelope[k + 1]
-        beta = decay * beta - 0.5j * (e0 * phi1 + (e1 - e0) * phi2)
+        beta = decay[k] * beta - 0.5j * (e0 * phi1[k] + (e1 - e0) * phi2[k])
     return beta
 
 
+def shelve_tone(line: str, transitions, duration: float):
+    """ef pi pulse (flat-top erf on [0, duration] ns): area of E over the ef element of the
+    dressed basis = pi (RWA Rabi rate E |<f|X_q|e>|)."""
+    unit = flat_top_tone(line, "shelve_ef", 1.0, duration, transitions.ef, SHELVE_RISE)
+    area = unit.envelope.t1 - unit.envelope.t0  # integral of the unit flat-top erf (ns)
+    amplitude = math.pi / (transitions.ef_element * area)
+    return unit.model_copy(update={"envelope": unit.envelope.model_copy(update={"amplitude": amplitude})})
+
+
 def design(qubit, transitions, *, window: float, photons: float, t_rise: float, split: float, w_g: float,
-           regularisation: float = 1e-3):
-    """QR, RR_g, RR_e tones on the resonator line (see module docstring); returns PulseEvents."""
+           shelve: bool = True, shelve_duration: float = DEFAULT_SHELVE_DURATION, regularisation: float = 1e-3):
+    """QR, RR_g, RR_e tones on the resonator line (see module docstring), preceded by the ef
+    shelving pulse on the transmon line when `shelve`; returns PulseEvents."""
     damping = 0.5 * qubit.resonator.kappa + 0.25 * qubit.resonator.gamma
-    f_drive = transitions.readout
+    f_bright = transitions.resonator_f if shelve else transitions.resonator_e
+    f_drive = 0.5 * (transitions.resonator_g + f_bright)
     line = qubit.line_for("resonator")[0]
-    detunings = {"g": TWO_PI * (transitions.resonator_g - f_drive), "e": TWO_PI * (transitions.resonator_e - f_drive)}
+    shelving = (shelve_tone(qubit.line_for("transmon")[0], transitions, shelve_duration),) if shelve else ()
+    qr_start = QR_START_FRACTION * shelve_duration if shelve else 0.0
     # QR amplitude from the steady state |beta| = E / (2 |i D + damping|): `photons` = |beta|^2
-    amp_qr = 2.0 * math.sqrt(photons) * abs(complex(damping, detunings["g"]))
+    amp_qr = 2.0 * math.sqrt(photons) * abs(complex(damping, TWO_PI * (transitions.resonator_g - f_drive)))
     split_time = split * window
-    qr = flat_top_tone(line, "QR", amp_qr, window, f_drive, t_rise, stop=split_time)
+    qr = flat_top_tone(line, "QR", amp_qr, window, f_drive, t_rise, start=qr_start, stop=split_time)
     rr_units = (
         flat_top_tone(line, "RR_g", 1.0, window, transitions.resonator_g, t_rise, start=split_time),
-        flat_top_tone(line, "RR_e", 1.0, window, transitions.resonator_e, t_rise, start=split_time),
+        flat_top_tone(line, "RR_e", 1.0, window, f_bright, t_rise, start=split_time),
     )
     dt = 0.05
     t = np.arange(0.0, window + 0.5 * dt, dt)
+    # the bright pointer follows e until the middle of the shelving pulse, then f
+    f_e_of_t = np.where(t < 0.5 * shelve_duration, transitions.resonator_e, f_bright) if shelve else f_bright
+    detunings = {"g": TWO_PI * (transitions.resonator_g - f_drive), "e": TWO_PI * (f_e_of_t - f_drive)}
 
     def response(pulse, s: str) -> complex:
         """beta_s(T) in the frame of f_drive for a tone at pulse.frequency (its offset from
@@ -87,7 +118,13 @@ def design(qubit, transitions, *, window: float, photons: float, t_rise: float, 
         })
         for unit, xk in zip(rr_units, x)
     )
-    return (qr,) + rr
+    return shelving + (qr,) + rr
+
+
+def _flag(value: float, name: str) -> bool:
+    if value not in (0.0, 1.0):
+        raise PipelineError(f"option readout_reset.{name} must be 0 or 1, got {value:g}")
+    return value == 1.0
 
 
 def build(ctx) -> StageBlock:
@@ -99,6 +136,8 @@ def build(ctx) -> StageBlock:
         t_rise=ctx.option("t_rise", 4.0),
         split=ctx.option("readout_fraction", DEFAULT_READOUT_FRACTION),
         w_g=ctx.option("w_g", 0.7),
+        shelve=_flag(ctx.option("shelve", 1.0), "shelve"),
+        shelve_duration=ctx.option("shelve_duration", DEFAULT_SHELVE_DURATION),
     )
     return StageBlock(name="readout_reset", duration=ctx.option("duration", 100.0), pulses=pulses)
 
@@ -111,7 +150,7 @@ def demol_register_passes():
             kind="stage",
             build=build,
             after=None,
-            description="Stage I: readout tone + active resonator reset (about 1 tau_r)",
+            description="Stage I: ef shelving, readout tone + active resonator reset (about 1 tau_r)",
             option_names=OPTIONS,
         )
     ]
