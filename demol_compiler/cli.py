@@ -188,7 +188,8 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
         schedule = dataclasses.replace(schedule, device=load_device(args.device))
     run = verify_schedule(schedule, levels=_levels(args.levels), shots=args.shots, eta=args.eta, seed=args.seed,
-                          fast=args.fast, progress=not args.quiet, plots_dir=args.plots, backend=backend)
+                          fast=args.fast, progress=not args.quiet, plots_dir=args.plots, backend=backend,
+                          extra_etas=tuple(args.also_eta))
     write_json(args.out, run.report, "verification report")
     r = run.report
     fid = ", ".join(f"{k}: {v:.4f}" for k, v in r["reset_fidelity"].items())
@@ -269,6 +270,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--levels", default=None)
     p.add_argument("--shots", type=int, default=600)
     p.add_argument("--eta", type=float, default=1.0)
+    p.add_argument("--also-eta", type=float, action="append", default=[], metavar="ETA",
+                   help="one more SME readout at this efficiency (repeatable; each as long as the first)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--fast", action="store_true", help="reduced truncation for a quick look (labelled in the report)")
     p.add_argument("--plots", default=None, metavar="DIR", help="write PNG figures and report.html here")

@@ -18,7 +18,7 @@ SHOTS = "16"
 def verified(tmp_path_factory, paper):
     d = tmp_path_factory.mktemp("verify")
     options = {
-        "readout_reset": {"duration": 40.0, "t_rise": 2.0, "photons": 1.0},
+        "readout_reset": {"duration": 48.0, "t_rise": 2.0, "photons": 1.0, "shelve_duration": 16.0},
         "gap1": {"duration": 4.0},
         "leakage_removal": {"duration": 30.0, "t_rise": 2.0},
         "gap2": {"duration": 4.0},
@@ -28,7 +28,7 @@ def verified(tmp_path_factory, paper):
     schedule = compile_schedule(spec, DemolitionMeasure(qubit="q0"), created="2000-01-01T00:00:00Z")
     path = d / "short.h5"
     save_schedule(schedule, path)
-    assert main(["verify", str(path), "--levels", LEVELS, "--shots", SHOTS, "--seed", "3", "--quiet",
+    assert main(["verify", str(path), "--levels", LEVELS, "--shots", SHOTS, "--seed", "3", "--quiet", "--also-eta", "0.5",
                  "--out", str(d / "report.json"), "--plots", str(d / "plots")]) == 0
     return d, path, json.loads((d / "report.json").read_text())
 
@@ -45,8 +45,16 @@ def test_report_has_every_key(verified):
         assert 0.0 <= st["final_pointer_amplitude"][s] ** 2 <= st["final_photon_number"][s] + 1e-12
     assert 0 <= r["stages"]["leakage_removal"]["fidelity"] <= 1
     assert set(r["stages"]["qubit_reset"]) == {"g", "e"}
-    assert set(r["readout"]) >= {"snr", "fidelity", "assignment_fidelity", "shots", "eta"}
+    assert set(r["readout"]) >= {"snr", "fidelity", "assignment_fidelity", "p_e_given_g", "p_g_given_e", "shots", "eta"}
     assert r["levels"] == [3, 6] and r["readout"]["shots"] == 16
+    (other,) = r["readout"]["other_eta"]
+    assert other["eta"] == 0.5 and other["shots"] == 16 and set(other) >= {"snr", "assignment_fidelity"}
+    # Stage I transitions are the end-of-window populations; shelving moves e to f
+    pops, tr = st["transmon_populations"], st["transitions"]
+    assert tr["g_to_e"] == pops["g"][1] and tr["e_to_g"] == pops["e"][0] and tr["e_to_f"] == pops["e"][2]
+    assert tr["e_left_in_e"] == pops["e"][1] and tr["e_to_f"] > 0.5
+    for s in ("g", "e"):  # the resonator alone is at least as empty as "resonator empty and qubit in s"
+        assert st["root_fidelity_to_s0"][s] <= st["resonator_reset_fidelity"][s] + 1e-12
 
 
 def test_every_figure_and_the_html_page(verified):

@@ -83,6 +83,18 @@ def _passive_time(schedule: SampledSchedule, residual: float) -> float:
     return math.log((1.0 - floor) / (residual - floor)) / rate
 
 
+def _stage1_transitions(stage1, block) -> dict[str, float]:
+    """Measurement-induced transitions during Stage I, from the end-of-window populations:
+    P(g->e), P(g->f) from |g,0>; P(e->g), P(e->f) from |e,0>. With ef shelving (a
+    `shelve_ef` tone) the e -> f transfer is the shelving itself, and P(e->e) is reported as
+    the part of e left unshelved or decayed back from f."""
+    pg, pe = stage1.populations[0, -1], stage1.populations[1, -1]
+    out = {"g_to_e": float(pg[1]), "g_to_f": float(pg[2]), "e_to_g": float(pe[0]), "e_to_f": float(pe[2])}
+    if any(p.label == "shelve_ef" for p in block.pulses):
+        out["e_left_in_e"] = float(pe[1])
+    return out
+
+
 def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None = None):
     """(stages report, Stage I result, all stage results): each stage alone on its block."""
     stages: dict[str, dict] = {}
@@ -98,11 +110,14 @@ def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None =
         alpha = stage1.alpha_re + 1j * stage1.alpha_im
         separation = np.abs(alpha[0] - alpha[1])
         stages["readout_reset"] = {
-            "resonator_reset_fidelity": {s: float(math.sqrt(max(rho[k, idx[s], idx[s]].real, 0.0))) for k, s in enumerate(("g", "e"))},
+            "resonator_reset_fidelity": {s: float(math.sqrt(max(stage1.photon_distribution[k, -1, 0], 0.0))) for k, s in enumerate(("g", "e"))},
+            "root_fidelity_to_s0": {s: float(math.sqrt(max(rho[k, idx[s], idx[s]].real, 0.0))) for k, s in enumerate(("g", "e"))},
             "max_iq_separation": float(separation.max()),
             "t_max_separation_ns": float(stage1.times[int(separation.argmax())]),
             "final_photon_number": {s: float(stage1.photon_number[k, -1]) for k, s in enumerate(("g", "e"))},
             "final_pointer_amplitude": {s: float(abs(alpha[k, -1])) for k, s in enumerate(("g", "e"))},
+            "transmon_populations": {s: [float(x) for x in stage1.populations[k, -1, :3]] for k, s in enumerate(("g", "e"))},
+            "transitions": _stage1_transitions(stage1, b1),
         }
     b2 = _block(schedule, "leakage_removal")
     if b2 is not None:
@@ -121,10 +136,21 @@ def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None =
     return stages, stage1, runs
 
 
+_READOUT_KEYS = ("snr", "fidelity", "assignment_fidelity", "p_e_given_g", "p_g_given_e", "shots", "eta", "seed",
+                 "scheme", "threshold", "wall_time")
+
+
+def _readout_entry(result) -> dict:
+    r = result.to_dict()
+    return {k: r[k] for k in _READOUT_KEYS if k in r}
+
+
 def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600, eta: float = 1.0, seed: int = 0,
                     fast: bool = False, progress: bool = True, plots_dir: Path | None = None,
-                    backend: str | None = None) -> VerifyRun:
-    """Run every check of `demol verify` and return the report (see module docstring)."""
+                    backend: str | None = None, extra_etas: tuple[float, ...] = ()) -> VerifyRun:
+    """Run every check of `demol verify` and return the report (see module docstring).
+    `extra_etas`: further measurement efficiencies for the SME readout (each one more run
+    of `shots` trajectories, same seed), reported under readout.other_eta."""
     from ..readout import run_readout
     from ..simulation import build_model
 
@@ -145,20 +171,24 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
                                backend=backend)
         stages_job = pool.submit(stage_checks, schedule, model, levels, backend)
         readout_job = None
+        extra_jobs = []
         if b1 is not None and shots > 0:
             readout_job = pool.submit(run_readout, schedule, shots=shots, eta=eta, seed=seed, levels=levels,
                                       progress=False)
+            extra_jobs = [pool.submit(run_readout, schedule, shots=shots, eta=float(x), seed=seed, levels=levels,
+                                      progress=False) for x in extra_etas]
         full = full_job.result()
         stages, stage1, stage_runs = stages_job.result()
         readout = readout_job.result() if readout_job is not None else None
+        extra_readouts = [job.result() for job in extra_jobs]
     errors = [float(x) for run in (full, *stage_runs) if run.integration_error is not None
               for x in np.atleast_1d(run.integration_error)]
     reset = {label: float(full.populations[k, -1, 0]) for k, label in enumerate(FULL_INITIAL)}
     readout_report = None
     if readout is not None:
-        r = readout.to_dict()
-        readout_report = {k: r[k] for k in ("snr", "fidelity", "assignment_fidelity", "shots", "eta")}
-        readout_report.update({k: r[k] for k in r if k not in readout_report and k in ("seed", "scheme", "threshold", "wall_time")})
+        readout_report = _readout_entry(readout)
+        if extra_readouts:
+            readout_report["other_eta"] = [_readout_entry(x) for x in extra_readouts]
 
     residual_e = 1.0 - reset["e"]
     passive = _passive_time(schedule, residual_e)
@@ -180,9 +210,12 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
         "device_spec_hash": schedule.provenance.device_spec_hash,
         "definitions": {
             "reset_fidelity": "<g|Tr_R rho(T)|g> at the end of the schedule",
-            "resonator_reset_fidelity": "sqrt(<s,0|rho|s,0>) at the end of readout_reset (root fidelity to |s,0>)",
+            "resonator_reset_fidelity": "sqrt(P(n_r = 0)) at the end of readout_reset from |s,0> (root fidelity of the resonator's reduced state to |0>; the qubit may have changed, e.g. by ef shelving)",
+            "root_fidelity_to_s0": "sqrt(<s,0|rho|s,0>) at the end of readout_reset (resonator empty and qubit still in s; the definition before ef shelving)",
             "max_iq_separation": "max_t |alpha_g(t) - alpha_e(t)|, alpha = Tr(rho a_r)",
             "final_pointer_amplitude": "|alpha_s(T)| at the end of readout_reset (0: the pointer state is back at the origin)",
+            "readout_reset.transitions": "transmon populations at the end of readout_reset: g_to_e = P_e from |g,0>, e_to_g = P_g and e_to_f = P_f from |e,0> (with ef shelving, e_to_f is the intended transfer)",
+            "readout.fidelity": "F_r = 1 - erfc(SNR/2) (paper Eq. A6); assignment_fidelity = 1 - P(e|g) - P(g|e) from the histograms at the best threshold",
             "leakage_removal.fidelity": "P_g + P_e after leakage_removal from coherent |f>(sqrt .80|0>+sqrt .15|1>+sqrt .05|2>)",
             "qubit_reset": "P_g after qubit_reset from |g,0> and |e,0>",
             "integration_error": "largest per-run error estimate of the integrator (see docs/simulator.md)",

@@ -1,0 +1,91 @@
+"""Stage I trade-off front: readout SNR (SME, lab frame, 5 x 25, 600 shots) against the
+resonator reset (Lindblad, 5 x 25) and the linear-response estimate, for a list of designs.
+
+    python benchmarks/stage1_front.py --out schedules/stage1_front.jsonl
+
+Each design is the built-in Stage I with pipeline options set in a copy of the paper spec
+(only the Stage I window is simulated, so the other stages' calibration does not matter).
+Rows are appended as they finish; a design already in the output file is skipped (resume).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import time
+
+DESIGNS = [
+    {"shelve": 1.0, "photons": 2.0, "readout_fraction": 0.5},
+    {"shelve": 1.0, "photons": 10.0, "readout_fraction": 0.5},
+    {"shelve": 1.0, "photons": 6.0, "readout_fraction": 0.65},
+    {"shelve": 1.0, "photons": 4.0, "readout_fraction": 0.5},
+    {"shelve": 1.0, "photons": 6.0, "readout_fraction": 0.5},
+    {"shelve": 0.0, "photons": 6.0, "readout_fraction": 0.5},
+]
+
+
+def evaluate(options: dict, shots: int, seed: int) -> dict:
+    import numpy as np
+
+    from demol_compiler.model.device import load_device
+    from demol_compiler.model.instruction import DemolitionMeasure
+    from demol_compiler.pipeline.compiler import compile_schedule
+    from demol_compiler.readout import run_readout
+    from demol_compiler.readout.estimate import estimate_schedule_snr
+    from demol_compiler.verification.verify import simulate_schedule
+
+    dev = load_device("paper")
+    dev = dev.model_copy(update={"pipeline": dev.pipeline.model_copy(update={"options": {"readout_reset": options}})})
+    sched = compile_schedule(dev, DemolitionMeasure(qubit="q0"))
+    block = sched.timed.blocks[0]
+    t = time.perf_counter()
+    lind = simulate_schedule(sched, ("g", "e"), t_start=block.start, t_stop=block.stop, observe_every=1.0,
+                             progress=False)
+    reset = {s: math.sqrt(max(float(lind.photon_distribution[k, -1, 0]), 0.0)) for k, s in enumerate(("g", "e"))}
+    alpha = lind.alpha_re + 1j * lind.alpha_im
+    lind_s = time.perf_counter() - t
+    est = estimate_schedule_snr(sched)
+    shelved = float(lind.populations[1, :, 2].mean()) if options.get("shelve", 1.0) else None
+    est_mix = estimate_schedule_snr(sched, shelved_fraction=shelved) if shelved is not None else est
+    t = time.perf_counter()
+    ro = run_readout(sched, shots=shots, eta=1.0, seed=seed, progress=False).to_dict()
+    return {
+        "options": options,
+        "sme": {k: ro[k] for k in ("snr", "fidelity", "assignment_fidelity", "p_e_given_g", "p_g_given_e", "shots", "seed")},
+        "sme_wall_s": time.perf_counter() - t,
+        "estimate_snr": est["snr"],
+        "estimate_snr_shelved_mean": est_mix["snr"],
+        "mean_shelved_fraction": shelved,
+        "resonator_reset_fidelity": reset,
+        "max_iq_separation": float(np.abs(alpha[0] - alpha[1]).max()),
+        "peak_photon_number": float(lind.photon_number.max()),
+        "transmon_populations_end": {s: [float(x) for x in lind.populations[k, -1, :3]] for k, s in enumerate(("g", "e"))},
+        "levels": list(lind.levels),
+        "lindblad_wall_s": lind_s,
+    }
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=__doc__)
+    p.add_argument("--out", required=True)
+    p.add_argument("--shots", type=int, default=600)
+    p.add_argument("--seed", type=int, default=0)
+    a = p.parse_args()
+    done = []
+    if os.path.exists(a.out):
+        with open(a.out) as fh:
+            done = [json.loads(line)["options"] for line in fh if line.strip()]
+    for options in DESIGNS:
+        if options in done:
+            continue
+        row = evaluate(options, a.shots, a.seed)
+        row["command"] = f"python benchmarks/stage1_front.py --out {a.out} --shots {a.shots} --seed {a.seed}"
+        with open(a.out, "a") as fh:
+            fh.write(json.dumps(row) + "\n")
+        print(json.dumps(row), flush=True)
+
+
+if __name__ == "__main__":
+    main()
