@@ -90,12 +90,12 @@ def test_paper_compiles_from_the_shipped_calibration(paper):
     assert "qubit_reset=" in s.provenance.calibration and "leakage_removal=" in s.provenance.calibration
     windows = {b.name: b.duration for b in s.timed.blocks}
     for stage in ("qubit_reset", "leakage_removal"):
-        key = calibration_key(paper.spec_hash(), "q0", stage, {"t_rise": 4.0, "window_ns": windows[stage]})
+        key = calibration_key(paper.physics_hash(), "q0", stage, {"t_rise": 4.0, "window_ns": windows[stage]})
         assert (SHIPPED_DIR / f"{key}.json").exists()
 
 
 def test_changed_device_is_not_calibrated_silently(paper):
-    other = paper.model_copy(update={"name": "other"})
+    other = paper.model_copy(update={"bath_temperature": 0.06})
     s = compile_schedule(other, DemolitionMeasure(qubit="q0"), created="x")
     assert s.provenance.calibration is None
 
@@ -148,3 +148,23 @@ def test_readout_reset_cost_is_the_papers_c_one(paper):
     assert float(cost.fn(jnp.asarray(param.x0()))) == pytest.approx(d["cost"], abs=1e-10)
     assert 0 < d["phi_readout"] < 1 and d["max_iq_separation"] > 0
     assert 0.5 < d["resonator_reset_fidelity_g"] < 1.0  # a drive that ends mid-ring-down leaves photons
+
+
+def test_renaming_the_device_or_another_stages_options_keeps_the_calibration(paper):
+    """The calibration key uses the physics hash: a renamed copy of the paper device with a
+    Stage I option set still finds the shipped Stage II / III calibrations."""
+    from demol_compiler.model.instruction import DemolitionMeasure
+    from demol_compiler.pipeline.compiler import compile_schedule
+
+    mine = paper.model_copy(update={
+        "name": "my_chip",
+        "pipeline": paper.pipeline.model_copy(update={"options": {"readout_reset": {"photons": 4.0}}}),
+    })
+    assert mine.spec_hash() != paper.spec_hash() and mine.physics_hash() == paper.physics_hash()
+    ref = compile_schedule(paper, DemolitionMeasure(qubit="q0"))
+    got = compile_schedule(mine, DemolitionMeasure(qubit="q0"))
+    assert got.provenance.calibration == ref.provenance.calibration != ""
+    assert set(got.provenance.calibration.split(",")) == {
+        f"{s}={k[:16]}" for s, k in (x.split("=") for x in ref.provenance.calibration.split(","))}
+    changed = paper.model_copy(update={"bath_temperature": 0.06})
+    assert changed.physics_hash() != paper.physics_hash()

@@ -1,6 +1,7 @@
 """Calibration store: calibrated stage pulses keyed by what they depend on.
 
-Key = sha256 of {device_spec_hash, qubit, stage, stage options, KEY_VERSION}. Records are
+Key = sha256 of {device physics hash (DeviceSpec.physics_hash: the spec without name and
+pipeline), qubit, stage, stage options, KEY_VERSION}; records keep it as device_spec_hash. Records are
 JSON files `<key>.json`. Lookup searches the user store (DEMOL_CALIBRATION_DIR, default
 ~/.cache/demol-compiler/calibrations) and then the calibrations shipped in the package
 (`demol_compiler/data/calibrations`), so `demol compile paper` needs no optimisation.
@@ -22,7 +23,7 @@ from ..model.schedule import PulseEvent
 
 __all__ = ["KEY_VERSION", "SHIPPED_DIR", "CalibrationRecord", "calibration_key", "user_store_dir", "CalibrationStore"]
 
-KEY_VERSION = 1
+KEY_VERSION = 2  # 2: the device part is DeviceSpec.physics_hash (no name, no pipeline)
 SHIPPED_DIR = Path(__file__).resolve().parent.parent / "data" / "calibrations"
 
 

@@ -200,8 +200,17 @@ class DeviceSpec(FrozenModel):
         return json.dumps(self.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
 
     def spec_hash(self) -> str:
-        """sha256 of the canonical JSON; keys calibrations and provenance."""
+        """sha256 of the canonical JSON; keys provenance and the schedule file's device check."""
         return hashlib.sha256(self.canonical_json().encode()).hexdigest()
+
+    def physics_hash(self) -> str:
+        """sha256 of the spec without its `name` and `pipeline` sections: what a stage's
+        calibration depends on (the stage's own options are part of the calibration key), so
+        renaming a device or changing another stage's options keeps its calibrations."""
+        doc = self.model_dump(mode="json")
+        doc.pop("name", None)
+        doc.pop("pipeline", None)
+        return hashlib.sha256(json.dumps(doc, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
 
     def to_yaml(self) -> str:
         """YAML text of the spec, without unset optional fields."""

@@ -52,7 +52,7 @@ class CompileContext:
         """Store key of the current pass's calibration: device, qubit, stage, its options,
         its window (ns) and the design parameters `params` it was made with."""
         options = {**self.options.get(self.current_pass, {}), **(params or {}), "window_ns": duration}
-        return calibration_key(self.device.spec_hash(), self.qubit_name, self.current_pass, options)
+        return calibration_key(self.device.physics_hash(), self.qubit_name, self.current_pass, options)
 
     def calibrated(self, design, duration: float, params: dict | None = None):
         """The current stage's tones: from the calibration store if a record exists; else,
@@ -66,7 +66,7 @@ class CompileContext:
         if not self.calibrate:
             return None
         pulses, info = design()
-        record = CalibrationRecord(key=key, device_spec_hash=self.device.spec_hash(), qubit=self.qubit_name,
+        record = CalibrationRecord(key=key, device_spec_hash=self.device.physics_hash(), qubit=self.qubit_name,
                                    stage=self.current_pass, duration=duration, pulses=tuple(pulses), figures=info,
                                    command=f"demol calibrate <device> --qubit {self.qubit_name}")
         self.store.save(record)
