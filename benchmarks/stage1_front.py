@@ -2,6 +2,11 @@
 resonator reset (Lindblad, 5 x 25) and the linear-response estimate, for a list of designs.
 
     python benchmarks/stage1_front.py --out schedules/stage1_front.jsonl
+    python benchmarks/stage1_front.py --out schedules/stage1_front.jsonl --store demol_compiler/data/calibrations
+
+The second form measures nothing: it writes each measured design as a Stage I record of the
+calibration store (pulses recompiled from the row's options, figures = the measured numbers),
+which is what the `readout_reset.min_snr` knob chooses from.
 
 Each design is the built-in Stage I with pipeline options set in a copy of the paper spec
 (only the Stage I window is simulated, so the other stages' calibration does not matter).
@@ -26,19 +31,45 @@ DESIGNS = [
 ]
 
 
+def paper_with(options: dict):
+    from demol_compiler.model.device import load_device
+
+    dev = load_device("paper")
+    return dev.model_copy(update={"pipeline": dev.pipeline.model_copy(update={"options": {"readout_reset": options}})})
+
+
+def export_store(rows: list[dict], directory: str, source: str) -> None:
+    from demol_compiler.calibration.store import CalibrationRecord, CalibrationStore, calibration_key
+    from demol_compiler.model.instruction import DemolitionMeasure
+    from demol_compiler.pipeline.compiler import compile_schedule
+
+    store = CalibrationStore([directory])
+    for row in rows:
+        dev = paper_with(row["options"])
+        block = compile_schedule(dev, DemolitionMeasure(qubit="q0")).timed.blocks[0]
+        options = {**row["options"], "window_ns": block.duration, "measured_front": True}
+        key = calibration_key(dev.physics_hash(), "q0", "readout_reset", options)
+        figures = {"snr": row["sme"]["snr"], "fidelity": row["sme"]["fidelity"],
+                   "assignment_fidelity": row["sme"]["assignment_fidelity"], "shots": row["sme"]["shots"],
+                   "resonator_reset_fidelity": row["resonator_reset_fidelity"], "estimate_snr": row["estimate_snr"],
+                   "transmon_populations_end": row["transmon_populations_end"], "design_options": row["options"],
+                   "front_file": source}
+        store.save(CalibrationRecord(key=key, device_spec_hash=dev.physics_hash(), qubit="q0", stage="readout_reset",
+                                     duration=block.duration, pulses=tuple(block.pulses), figures=figures,
+                                     command=row["command"]))
+        print(f"stored {key[:16]}: {row['options']} SNR {row['sme']['snr']:.3f}")
+
+
 def evaluate(options: dict, shots: int, seed: int) -> dict:
     import numpy as np
 
-    from demol_compiler.model.device import load_device
     from demol_compiler.model.instruction import DemolitionMeasure
     from demol_compiler.pipeline.compiler import compile_schedule
     from demol_compiler.readout import run_readout
     from demol_compiler.readout.estimate import estimate_schedule_snr
     from demol_compiler.verification.verify import simulate_schedule
 
-    dev = load_device("paper")
-    dev = dev.model_copy(update={"pipeline": dev.pipeline.model_copy(update={"options": {"readout_reset": options}})})
-    sched = compile_schedule(dev, DemolitionMeasure(qubit="q0"))
+    sched = compile_schedule(paper_with(options), DemolitionMeasure(qubit="q0"))
     block = sched.timed.blocks[0]
     t = time.perf_counter()
     lind = simulate_schedule(sched, ("g", "e"), t_start=block.start, t_stop=block.stop, observe_every=1.0,
@@ -72,11 +103,16 @@ def main() -> None:
     p.add_argument("--out", required=True)
     p.add_argument("--shots", type=int, default=600)
     p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--store", default=None, metavar="DIR", help="write the measured rows as Stage I records there")
     a = p.parse_args()
-    done = []
+    rows = []
     if os.path.exists(a.out):
         with open(a.out) as fh:
-            done = [json.loads(line)["options"] for line in fh if line.strip()]
+            rows = [json.loads(line) for line in fh if line.strip()]
+    if a.store:
+        export_store(rows, a.store, a.out)
+        return
+    done = [row["options"] for row in rows]
     for options in DESIGNS:
         if options in done:
             continue

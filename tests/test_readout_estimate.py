@@ -151,3 +151,41 @@ def test_stage_one_shelving_option_and_pulse():
     res = simulate(model, {"transmon": pack_pulses([(0.0, 24.0, pulse)]), "resonator": None}, "e", 24.0,
                    progress=False, observe_every=None, error_estimate=False)
     assert res.populations[0, -1, 2] > 0.94  # measured 0.948; the rest: 3.5 % e, 1.5 % g
+
+
+def test_min_snr_knob_picks_measured_stage_one_designs(tmp_path):
+    """Two stored Stage I records (SNR 0.5 with the better reset, 0.8 with the worse): the
+    knob takes the best reset that meets min_snr, names the measured SNRs when none does,
+    and says what to do when the store has no measured design."""
+    from demol_compiler.calibration.store import CalibrationRecord, CalibrationStore, calibration_key
+    from demol_compiler.errors import PipelineError
+    from demol_compiler.model.device import load_device
+    from demol_compiler.model.instruction import DemolitionMeasure
+    from demol_compiler.pipeline.compiler import compile_schedule
+
+    dev = load_device("paper")
+
+    def with_options(**opts):
+        return dev.model_copy(update={"pipeline": dev.pipeline.model_copy(update={"options": {"readout_reset": opts}})})
+
+    store = CalibrationStore([tmp_path])
+    keys = {}
+    for name, opts, snr, reset in (("reset", {"shelve": 0.0}, 0.5, 0.95), ("read", {"shelve": 1.0}, 0.8, 0.90)):
+        block = compile_schedule(with_options(**opts), DemolitionMeasure(qubit="q0")).timed.blocks[0]
+        key = calibration_key(dev.physics_hash(), "q0", "readout_reset", {**opts, "test": name})
+        store.save(CalibrationRecord(key, dev.physics_hash(), "q0", "readout_reset", block.duration, tuple(block.pulses),
+                                     {"snr": snr, "resonator_reset_fidelity": {"g": reset, "e": reset}}))
+        keys[name] = (key, {p.label for p in block.pulses})
+
+    def pick(min_snr):
+        s = compile_schedule(with_options(min_snr=min_snr), DemolitionMeasure(qubit="q0"), store=store)
+        return s.provenance.calibration, {p.label for p in s.timed.blocks[0].pulses}
+
+    low, high = pick(0.4), pick(0.7)
+    assert f"readout_reset={keys['reset'][0][:16]}" in low[0] and low[1] == keys["reset"][1]
+    assert f"readout_reset={keys['read'][0][:16]}" in high[0] and high[1] == keys["read"][1]
+    assert low[1] != high[1]
+    with pytest.raises(PipelineError, match=r"no measured design reaches it \(measured SNRs: 0.500, 0.800\)"):
+        pick(2.0)
+    with pytest.raises(PipelineError, match="no measured Stage I designs"):
+        compile_schedule(with_options(min_snr=0.1), DemolitionMeasure(qubit="q0"), store=CalibrationStore([tmp_path / "none"]))

@@ -86,6 +86,22 @@ class CalibrationStore:
                 return CalibrationRecord.from_dict(data, str(path))
         return None
 
+    def records(self, device_hash: str, qubit: str, stage: str) -> list[CalibrationRecord]:
+        """Every record of `stage` for this device (physics hash) and qubit, in all the
+        directories (a key found in an earlier directory shadows later ones)."""
+        seen: dict[str, CalibrationRecord] = {}
+        for directory in self.directories:
+            for path in sorted(Path(directory).glob("*.json")) if Path(directory).is_dir() else ():
+                if path.stem in seen:
+                    continue
+                try:
+                    data = json.loads(path.read_text(encoding="utf-8"))
+                except (OSError, json.JSONDecodeError) as exc:
+                    raise DemolError(f"{path}: unreadable calibration record: {exc}") from None
+                if data.get("device_spec_hash") == device_hash and data.get("qubit") == qubit and data.get("stage") == stage:
+                    seen[path.stem] = CalibrationRecord.from_dict(data, str(path))
+        return list(seen.values())
+
     def save(self, record: CalibrationRecord, directory: Path | None = None) -> Path:
         target = Path(directory or self.directories[0])
         target.mkdir(parents=True, exist_ok=True)

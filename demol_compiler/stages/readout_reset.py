@@ -32,7 +32,7 @@ from ..pipeline.hookspecs import PassRegistration, hookimpl
 from .common import flat_top_tone
 from ..pulses.envelopes import flat_top_erf
 
-OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g", "shelve", "shelve_duration")
+OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g", "shelve", "shelve_duration", "min_snr")
 #: Steady-state photon number of the QR tone and the fraction of the window it is on. The
 #: resonator dephasing of Table 1 makes qubit transitions grow with the photon number (g -> e
 #: 1.6 / 3.0 / 4.3 % at 2 / 4 / 6 photons, QR on for half the window), so the reset fidelity
@@ -128,10 +128,13 @@ def _flag(value: float, name: str) -> bool:
 
 
 def build(ctx) -> StageBlock:
+    window = ctx.option("duration", 100.0)
+    if "min_snr" in ctx.options.get(ctx.current_pass, {}):
+        return StageBlock(name="readout_reset", duration=window, pulses=select_measured(ctx, window))
     pulses = design(
         ctx.qubit,
         ctx.transitions,
-        window=ctx.option("duration", 100.0),
+        window=window,
         photons=ctx.option("photons", DEFAULT_PHOTONS),
         t_rise=ctx.option("t_rise", 4.0),
         split=ctx.option("readout_fraction", DEFAULT_READOUT_FRACTION),
@@ -139,7 +142,33 @@ def build(ctx) -> StageBlock:
         shelve=_flag(ctx.option("shelve", 1.0), "shelve"),
         shelve_duration=ctx.option("shelve_duration", DEFAULT_SHELVE_DURATION),
     )
-    return StageBlock(name="readout_reset", duration=ctx.option("duration", 100.0), pulses=pulses)
+    return StageBlock(name="readout_reset", duration=window, pulses=pulses)
+
+
+def select_measured(ctx, window: float):
+    """The `min_snr` knob: among the Stage I records of this device in the calibration store
+    (each with its SME-measured SNR and Lindblad resonator reset, written by
+    benchmarks/stage1_front.py), the one with the best mean resonator reset whose SNR is at
+    least min_snr; a clear error naming the measured SNRs when none qualifies."""
+    min_snr = ctx.option("min_snr", 0.0)
+    records = [r for r in ctx.store.records(ctx.device.physics_hash(), ctx.qubit_name, "readout_reset")
+               if abs(r.duration - window) < 1e-9 and "snr" in r.figures]
+    if not records:
+        raise PipelineError(
+            f"readout_reset.min_snr: no measured Stage I designs of {window:g} ns for this device in the calibration "
+            "store; measure a front with benchmarks/stage1_front.py --store DIR, or drop min_snr")
+    eligible = [r for r in records if r.figures["snr"] >= min_snr]
+    if not eligible:
+        have = ", ".join(f"{r.figures['snr']:.3f}" for r in sorted(records, key=lambda r: r.figures["snr"]))
+        raise PipelineError(f"readout_reset.min_snr = {min_snr:g}: no measured design reaches it (measured SNRs: {have})")
+
+    def reset(r):
+        f = r.figures["resonator_reset_fidelity"]
+        return 0.5 * (f["g"] + f["e"])
+
+    best = max(eligible, key=lambda r: (reset(r), r.figures["snr"]))
+    ctx.used_calibrations[ctx.current_pass] = best.key
+    return best.pulses
 
 
 @hookimpl
