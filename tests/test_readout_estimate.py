@@ -189,3 +189,28 @@ def test_min_snr_knob_picks_measured_stage_one_designs(tmp_path):
         pick(2.0)
     with pytest.raises(PipelineError, match="no measured Stage I designs"):
         compile_schedule(with_options(min_snr=0.1), DemolitionMeasure(qubit="q0"), store=CalibrationStore([tmp_path / "none"]))
+
+
+def test_conditional_displacement_cancel_tone_makes_pointers_antipodal():
+    """calibration/conditional.py at 4 x 6 on a 60 ns window: with the calibrated cancel tone
+    the g and f pointer states are near antipodal (mean below 15 % of their separation, and
+    5x smaller than with the transmon tone alone); the cancel tone changes the
+    separation (which comes from the transmon tone) by less than 10 %."""
+    from demol_compiler.calibration.conditional import _pointer_mid, cancel_tone, conditional_tones
+    from demol_compiler.model.device import load_device
+    from demol_compiler.physics.spectrum import transitions
+    from demol_compiler.simulation import build_model
+
+    dev = load_device("paper")
+    tr = transitions(dev, "q0")
+    f_d, window, levels = 0.5 * (tr.resonator_g + tr.resonator_f), 60.0, (4, 6)
+    kw = dict(window=window, start=0.0, amplitude=1.0, frequency=f_d, t_rise=2.0)
+    amp, phase = cancel_tone(dev, "q0", 2, levels=levels, **kw)
+    model = build_model(dev, "q0", levels)
+    cd, cc = conditional_tones("q0.xy", "q0.ro", cancel=(amp, phase), **{k: kw[k] for k in ("window", "start", "amplitude", "frequency", "t_rise")})
+    t_cal = cd.envelope.t0 + 1.5 / (0.5 * dev.qubit("q0").resonator.kappa + 0.25 * dev.qubit("q0").resonator.gamma)
+    bare = _pointer_mid(model, dev, "q0", [cd], [], ("g", "f"), window, f_d, t_cal)
+    both = _pointer_mid(model, dev, "q0", [cd], [cc], ("g", "f"), window, f_d, t_cal)
+    assert abs(both.mean()) < 0.2 * abs(bare.mean())
+    assert abs(both.mean()) < 0.15 * abs(both[1] - both[0])  # 0.11 here: the two tones are not quite additive
+    assert abs(both[1] - both[0]) == pytest.approx(abs(bare[1] - bare[0]), rel=0.1)  # 6 % here: nearly state-independent

@@ -32,7 +32,8 @@ from ..pipeline.hookspecs import PassRegistration, hookimpl
 from .common import flat_top_tone
 from ..pulses.envelopes import flat_top_erf
 
-OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g", "shelve", "shelve_duration", "min_snr")
+OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g", "shelve", "shelve_duration", "min_snr",
+           "conditional_drive", "conditional_frequency")
 #: Steady-state photon number of the QR tone and the fraction of the window it is on. The
 #: resonator dephasing of Table 1 makes qubit transitions grow with the photon number (g -> e
 #: 1.6 / 3.0 / 4.3 % at 2 / 4 / 6 photons, QR on for half the window), so the reset fidelity
@@ -131,6 +132,8 @@ def build(ctx) -> StageBlock:
     window = ctx.option("duration", 100.0)
     if "min_snr" in ctx.options.get(ctx.current_pass, {}):
         return StageBlock(name="readout_reset", duration=window, pulses=select_measured(ctx, window))
+    if ctx.option("conditional_drive", 0.0) > 0.0:
+        return StageBlock(name="readout_reset", duration=window, pulses=build_conditional(ctx, window))
     pulses = design(
         ctx.qubit,
         ctx.transitions,
@@ -143,6 +146,29 @@ def build(ctx) -> StageBlock:
         shelve_duration=ctx.option("shelve_duration", DEFAULT_SHELVE_DURATION),
     )
     return StageBlock(name="readout_reset", duration=window, pulses=pulses)
+
+
+def build_conditional(ctx, window: float):
+    """Shelving + qubit-state-dependent displacement (calibration/conditional.py): from the
+    store when calibrated, else calibrated now (about 20 s, stored with --calibrate)."""
+    from ..calibration.conditional import design_conditional_readout
+
+    amplitude = ctx.option("conditional_drive", 0.0)
+    frequency = ctx.options.get(ctx.current_pass, {}).get("conditional_frequency")
+    frequency = None if frequency is None else ctx.option("conditional_frequency", 0.0)
+    t_rise = ctx.option("t_rise", 4.0)
+    shelve = _flag(ctx.option("shelve", 1.0), "shelve")
+    shelve_duration = ctx.option("shelve_duration", DEFAULT_SHELVE_DURATION)
+    pulse = shelve_tone(ctx.line_name("transmon"), ctx.transitions, shelve_duration) if shelve else None
+    start = (2.0 / 3.0) * shelve_duration if shelve else 0.0
+
+    def make():
+        return design_conditional_readout(ctx.device, ctx.qubit_name, ctx.transitions, window=window,
+                                          amplitude=amplitude, frequency=frequency, t_rise=t_rise, start=start,
+                                          shelve_pulse=pulse)
+
+    stored = ctx.calibrated(make, window, {"t_rise": t_rise})
+    return stored if stored is not None else make()[0]
 
 
 def select_measured(ctx, window: float):

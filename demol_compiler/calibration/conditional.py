@@ -1,0 +1,97 @@
+"""Stage I by qubit-state-dependent displacement: a transmon tone near the resonator.
+
+Under the resonator dephasing of Table 1, pointer states that differ in phase (dispersive
+readout) are lost in the phase noise (docs/readout.md). A tone E cos(w_d t) on the transmon
+line near the resonator frequency drives the resonator through g (a_q + a_q^dag)(a_r +
+a_r^dag) with an amplitude set by the transmon's polarisability, which depends on its state
+(for a Duffing transmon the g and f responses differ by about 2.6x the g/e difference, so
+the pointer is read with the transmon shelved in f). A resonator tone at w_d cancels the
+part common to the two states: the pointer states become near antipodal, and their
+separation lies along the pointers themselves, where phase noise enters only in second
+order.
+
+The cancelling tone is calibrated by linear response in the lab-frame Lindblad model at a
+reduced truncation (`CANCEL_LEVELS`): one run with the transmon tone alone from |g,0> and
+|bright,0>, one with a unit resonator tone; the cancel amplitude and phase make the mean of
+the two pointer states zero 1.5 field lifetimes into the plateau. About 20-30 s on 2 cores.
+Units: ns, GHz (frequencies), rad/ns (amplitudes).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..conventions import TWO_PI
+from ..pulses.builders import EDGE_RISES, flat_top_tone
+
+__all__ = ["CANCEL_LEVELS", "conditional_tones", "cancel_tone", "design_conditional_readout"]
+
+#: (N_q, N_r) of the linear-response runs that calibrate the cancel tone.
+CANCEL_LEVELS = (5, 10)
+_OBSERVE = 2.0  # ns
+_UNIT = 0.05  # rad/ns, amplitude of the resonator probe tone (linear regime)
+
+
+def conditional_tones(transmon_line: str, resonator_line: str, *, window: float, start: float, amplitude: float,
+                      frequency: float, t_rise: float, cancel: tuple[float, float]):
+    """(transmon tone 'CD', resonator tone 'CD_cancel') on [start, window - EDGE_RISES t_rise]."""
+    stop = window - EDGE_RISES * t_rise
+    cd = flat_top_tone(transmon_line, "CD", amplitude, window, frequency, t_rise, start=start, stop=stop)
+    cc = flat_top_tone(resonator_line, "CD_cancel", cancel[0], window, frequency, t_rise, start=start, stop=stop,
+                       phase=cancel[1])
+    return cd, cc
+
+
+def _pointer_mid(model, device, qubit, pulses_q, pulses_r, states, window, frequency, t_mid):
+    from ..pulses.tones import pack_pulses
+    from ..simulation import simulate
+
+    drives = {
+        "transmon": pack_pulses([(0.0, window, p) for p in pulses_q]) if pulses_q else None,
+        "resonator": pack_pulses([(0.0, window, p) for p in pulses_r]) if pulses_r else None,
+    }
+    r = simulate(model, drives, list(states), window, progress=False, observe_every=_OBSERVE, error_estimate=False)
+    alpha = (r.alpha_re + 1j * r.alpha_im) * np.exp(
+        1j * TWO_PI * (frequency - device.qubit(qubit).resonator.frequency) * r.times)[None, :]
+    k = int(np.argmin(np.abs(r.times - t_mid)))
+    return alpha[:, k]
+
+
+def cancel_tone(device, qubit: str, bright: int, *, window: float, start: float, amplitude: float, frequency: float,
+                t_rise: float, levels=CANCEL_LEVELS) -> tuple[float, float]:
+    """(amplitude rad/ns, phase rad) of the resonator tone that cancels the mean of the g and
+    `bright` (transmon level) pointer states early in the plateau, by linear response."""
+    from ..simulation import build_model
+
+    q = device.qubit(qubit)
+    nq = max(min(q.transmon.levels, levels[0]), bright + 2)
+    model = build_model(device, qubit, (nq, min(q.resonator.levels, levels[1])))
+    xy, ro = q.line_for("transmon")[0], q.line_for("resonator")[0]
+    cd, unit = conditional_tones(xy, ro, window=window, start=start, amplitude=amplitude, frequency=frequency,
+                                 t_rise=t_rise, cancel=(_UNIT, 0.0))
+    # calibrate once the pointer has rung up (1.5 field lifetimes into the plateau): later, the
+    # shelved state's decay back to e moves the state average
+    t_mid = min(cd.envelope.t0 + 1.5 / (0.5 * q.resonator.kappa + 0.25 * q.resonator.gamma), cd.envelope.t1)
+    states = ("g", {1: "e", 2: "f"}[bright])
+    a = _pointer_mid(model, device, qubit, [cd], [], states, window, frequency, t_mid)
+    b = _pointer_mid(model, device, qubit, [], [unit], states, window, frequency, t_mid)
+    z = -a.mean() / (b.mean() / _UNIT)  # the resonator responds to c* = A e^{-i phi}
+    return float(abs(z)), float(-np.angle(z))
+
+
+def design_conditional_readout(device, qubit: str, transitions, *, window: float, amplitude: float,
+                               frequency: float | None, t_rise: float, start: float, shelve_pulse=None):
+    """Stage I tones (shelving pulse if given, 'CD' and 'CD_cancel' from `start` ns) and the
+    calibration figures. `frequency` None: midpoint of the g and bright dressed resonator."""
+    bright = 2 if shelve_pulse is not None else 1
+    f_bright = transitions.resonator_f if bright == 2 else transitions.resonator_e
+    f_d = 0.5 * (transitions.resonator_g + f_bright) if frequency is None else frequency
+    cancel = cancel_tone(device, qubit, bright, window=window, start=start, amplitude=amplitude, frequency=f_d,
+                         t_rise=t_rise)
+    q = device.qubit(qubit)
+    cd, cc = conditional_tones(q.line_for("transmon")[0], q.line_for("resonator")[0], window=window, start=start,
+                               amplitude=amplitude, frequency=f_d, t_rise=t_rise, cancel=cancel)
+    pulses = ((shelve_pulse,) if shelve_pulse is not None else ()) + (cd, cc)
+    info = {"cancel_amplitude": cancel[0], "cancel_phase": cancel[1], "drive_frequency": f_d,
+            "cancel_levels": list(CANCEL_LEVELS)}
+    return pulses, info
