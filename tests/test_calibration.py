@@ -163,8 +163,11 @@ def test_renaming_the_device_or_another_stages_options_keeps_the_calibration(pap
     assert mine.spec_hash() != paper.spec_hash() and mine.physics_hash() == paper.physics_hash()
     ref = compile_schedule(paper, DemolitionMeasure(qubit="q0"))
     got = compile_schedule(mine, DemolitionMeasure(qubit="q0"))
-    assert got.provenance.calibration == ref.provenance.calibration != ""
-    assert set(got.provenance.calibration.split(",")) == {
-        f"{s}={k[:16]}" for s, k in (x.split("=") for x in ref.provenance.calibration.split(","))}
+    def sidebands(s):
+        return {x for x in s.provenance.calibration.split(",") if x.split("=")[0] in ("leakage_removal", "qubit_reset")}
+
+    assert len(sidebands(ref)) == 2 and sidebands(got) == sidebands(ref)
+    # Stage I's own option changed, so its calibration (keyed by its options) is not reused
+    assert "readout_reset=" in ref.provenance.calibration and "readout_reset=" not in got.provenance.calibration
     changed = paper.model_copy(update={"bath_temperature": 0.06})
     assert changed.physics_hash() != paper.physics_hash()

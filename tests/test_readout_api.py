@@ -30,7 +30,7 @@ def test_run_readout_api_json_plot_and_seed(schedule, tmp_path):
                 "wall_time", "t_integration"):
         assert key in d
     assert d["shots"] == 16 and r.shots_per_state == 8 and d["levels"] == [3, 8] and d["eta"] == 0.8
-    assert d["t_integration"] == pytest.approx(100.0)
+    assert d["t_integration"] == pytest.approx(schedule.timed.blocks[0].duration) == pytest.approx(200.0)
     assert 0.0 <= d["assignment_fidelity"] <= 1.0 and d["fidelity"] <= 1.0
     r2 = run_readout(schedule, seed=3, **dict(kw, batch_size=16))
     assert r2.snr == pytest.approx(r.snr, rel=1e-9)  # batch-size independent (up to rounding)

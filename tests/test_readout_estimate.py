@@ -118,9 +118,10 @@ def test_estimate_agrees_with_the_sme_on_a_dephased_linear_cavity():
 
 
 def test_stage_one_shelving_option_and_pulse():
-    """shelve = 1 (default) puts an ef pi pulse of area pi / <f|X_q|e> on the transmon line
-    and tunes the reset tones to the f-dressed resonator; shelve = 0 leaves g/e dispersive;
-    any other value is a clear error. The pulse alone moves e to f (5 x 4 model)."""
+    """Dispersive design (conditional_drive 0): shelve = 1 (default) puts an ef pi pulse of
+    area pi / <f|X_q|e> on the transmon line and tunes the reset tones to the f-dressed
+    resonator; shelve = 0 leaves g/e dispersive; any other value is a clear error. The pulse
+    alone moves e to f (5 x 4 model). The default (conditional) design shelves too."""
     from demol_compiler.errors import PipelineError
     from demol_compiler.model.device import load_device
     from demol_compiler.model.instruction import DemolitionMeasure
@@ -138,7 +139,8 @@ def test_stage_one_shelving_option_and_pulse():
         s = compile_schedule(d, DemolitionMeasure(qubit="q0"))
         return {p.label: p for p in s.timed.blocks[0].pulses}
 
-    on, off = stage1(), stage1(shelve=0.0)
+    on, off = stage1(conditional_drive=0.0), stage1(conditional_drive=0.0, shelve=0.0)
+    assert set(stage1()) == {"shelve_ef", "CD", "CD_cancel"}
     assert on["shelve_ef"].line == "q0.xy" and on["shelve_ef"].frequency == pytest.approx(tr.ef)
     e = on["shelve_ef"].envelope
     assert e.amplitude * (e.t1 - e.t0) * tr.ef_element == pytest.approx(np.pi)
@@ -196,7 +198,7 @@ def test_conditional_displacement_cancel_tone_makes_pointers_antipodal():
     the g and f pointer states are near antipodal (mean below 15 % of their separation, and
     5x smaller than with the transmon tone alone); the cancel tone changes the
     separation (which comes from the transmon tone) by less than 10 %."""
-    from demol_compiler.calibration.conditional import _pointer_mid, cancel_tone, conditional_tones
+    from demol_compiler.calibration.conditional import _pointer_mid, analytic_cancel, cancel_tone, conditional_tones
     from demol_compiler.model.device import load_device
     from demol_compiler.physics.spectrum import transitions
     from demol_compiler.simulation import build_model
@@ -206,6 +208,8 @@ def test_conditional_displacement_cancel_tone_makes_pointers_antipodal():
     f_d, window, levels = 0.5 * (tr.resonator_g + tr.resonator_f), 60.0, (4, 6)
     kw = dict(window=window, start=0.0, amplitude=1.0, frequency=f_d, t_rise=2.0)
     amp, phase = cancel_tone(dev, "q0", 2, levels=levels, **kw)
+    quick = analytic_cancel(dev, "q0", 2, amplitude=1.0, frequency=f_d)  # the uncalibrated design's tone
+    assert quick[0] == pytest.approx(amp, rel=0.15) and abs(phase - quick[1]) < 0.1  # 0.110 vs 0.101, -0.015 rad
     model = build_model(dev, "q0", levels)
     cd, cc = conditional_tones("q0.xy", "q0.ro", cancel=(amp, phase), **{k: kw[k] for k in ("window", "start", "amplitude", "frequency", "t_rise")})
     t_cal = cd.envelope.t0 + 1.5 / (0.5 * dev.qubit("q0").resonator.kappa + 0.25 * dev.qubit("q0").resonator.gamma)

@@ -24,7 +24,8 @@ import numpy as np
 from ..conventions import TWO_PI
 from ..pulses.builders import EDGE_RISES, flat_top_tone
 
-__all__ = ["CANCEL_LEVELS", "conditional_tones", "cancel_tone", "design_conditional_readout"]
+__all__ = ["CANCEL_LEVELS", "conditional_tones", "polarisability", "analytic_cancel", "cancel_tone",
+           "design_conditional_readout"]
 
 #: (N_q, N_r) of the linear-response runs that calibrate the cancel tone.
 CANCEL_LEVELS = (5, 10)
@@ -40,6 +41,32 @@ def conditional_tones(transmon_line: str, resonator_line: str, *, window: float,
     cc = flat_top_tone(resonator_line, "CD_cancel", cancel[0], window, frequency, t_rise, start=start, stop=stop,
                        phase=cancel[1])
     return cd, cc
+
+
+def polarisability(device, qubit: str, level: int, frequency: float) -> float:
+    """x_s(w) = sum_m |<m|a+a^dag|s>|^2 2 w_ms / (w_ms^2 - w^2) (ns) of the bare Duffing
+    transmon in level s at drive frequency f (GHz): <a_q + a_q^dag> = -x_s E for a tone
+    E cos(w t) far from its transitions (linear response, no RWA)."""
+    q = device.qubit(qubit)
+    n = np.arange(q.transmon.levels)
+    energies = q.transmon.omega * n + 0.5 * q.transmon.delta * n * (n - 1)
+    w = TWO_PI * frequency
+    total = 0.0
+    for m, element2 in ((level + 1, level + 1.0), (level - 1, float(level))):
+        if 0 <= m < q.transmon.levels:
+            w_ms = energies[m] - energies[level]
+            total += element2 * 2.0 * w_ms / (w_ms**2 - w**2)
+    return float(total)
+
+
+def analytic_cancel(device, qubit: str, bright: int, *, amplitude: float, frequency: float) -> tuple[float, float]:
+    """First-order cancel tone (rad/ns, rad): the transmon tone adds -g x_s E X_r to the
+    resonator drive, so a resonator tone of g E (x_g + x_bright)/2 in phase with it cancels
+    the common part. Within about 10 % of `cancel_tone` on the paper device; the quick design
+    when no calibration is stored."""
+    g = device.qubit(qubit).g
+    mean = 0.5 * (polarisability(device, qubit, 0, frequency) + polarisability(device, qubit, bright, frequency))
+    return float(g * amplitude * mean), 0.0
 
 
 def _pointer_mid(model, device, qubit, pulses_q, pulses_r, states, window, frequency, t_mid):
@@ -80,18 +107,24 @@ def cancel_tone(device, qubit: str, bright: int, *, window: float, start: float,
 
 
 def design_conditional_readout(device, qubit: str, transitions, *, window: float, amplitude: float,
-                               frequency: float | None, t_rise: float, start: float, shelve_pulse=None):
+                               frequency: float | None, t_rise: float, start: float, shelve_pulse=None,
+                               calibrate: bool = True):
     """Stage I tones (shelving pulse if given, 'CD' and 'CD_cancel' from `start` ns) and the
-    calibration figures. `frequency` None: midpoint of the g and bright dressed resonator."""
+    calibration figures. `frequency` None: midpoint of the g and bright dressed resonator.
+    `calibrate` False: the analytic cancel tone instead of the linear-response runs."""
     bright = 2 if shelve_pulse is not None else 1
     f_bright = transitions.resonator_f if bright == 2 else transitions.resonator_e
     f_d = 0.5 * (transitions.resonator_g + f_bright) if frequency is None else frequency
-    cancel = cancel_tone(device, qubit, bright, window=window, start=start, amplitude=amplitude, frequency=f_d,
-                         t_rise=t_rise)
+    if calibrate:
+        cancel = cancel_tone(device, qubit, bright, window=window, start=start, amplitude=amplitude, frequency=f_d,
+                             t_rise=t_rise)
+    else:
+        cancel = analytic_cancel(device, qubit, bright, amplitude=amplitude, frequency=f_d)
     q = device.qubit(qubit)
     cd, cc = conditional_tones(q.line_for("transmon")[0], q.line_for("resonator")[0], window=window, start=start,
                                amplitude=amplitude, frequency=f_d, t_rise=t_rise, cancel=cancel)
     pulses = ((shelve_pulse,) if shelve_pulse is not None else ()) + (cd, cc)
     info = {"cancel_amplitude": cancel[0], "cancel_phase": cancel[1], "drive_frequency": f_d,
-            "cancel_levels": list(CANCEL_LEVELS)}
+            "cancel_levels": list(CANCEL_LEVELS) if calibrate else None,
+            "analytic_cancel": list(analytic_cancel(device, qubit, bright, amplitude=amplitude, frequency=f_d))}
     return pulses, info

@@ -20,8 +20,10 @@ from .common import flat_top_tone, sideband_amplitude
 
 OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: uncalibrated design only
 #: ns; the paper uses 400 ns. 500 ns measured better from |e> (98.8 -> 99.1 %, 5 x 10) at equal
-#: length of the whole protocol (gap2 is 100 ns instead of 200 ns, see gap_insertion).
-DEFAULT_DURATION = 500.0
+#: length of the whole protocol (gap2 is 100 ns instead of 200 ns, see gap_insertion); 450 ns
+#: since Stage I grew to 200 ns for its conditional-displacement readout, so that the
+#: protocol stays 1.0 us (5 x 25 verify: P(g) from e 98.68 % with that Stage I).
+DEFAULT_DURATION = 450.0
 
 
 def build(ctx) -> StageBlock:

@@ -41,6 +41,13 @@ OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g", "shelve",
 #: (4, 0.6) gave F_g/F_e 0.889/0.799 and d_max 0.42; (6, 0.5) gives 0.923/0.835 at d_max 0.41.
 DEFAULT_PHOTONS = 6.0
 DEFAULT_READOUT_FRACTION = 0.5
+#: Transmon tone of the conditional-displacement readout (rad/ns; 0 selects the dispersive
+#: design) and the windows (ns) of the two designs. Lab-frame scan at 5 x 15 from |g,0> and
+#: |f,0> (benchmarks/conditional_displacement.py): 1 / 2 / 3 / 4 rad/ns give a pointer
+#: separation of 0.41 / 0.81 / 1.06 / 1.01 and leak 0.9 / 3.2 / 17 / 22 % of f into the third
+#: excited level; 2 rad/ns is the strongest tone before the leakage runs away.
+DEFAULT_CONDITIONAL_DRIVE = 2.0
+DEFAULT_DURATION = {"conditional": 200.0, "dispersive": 100.0}
 #: The ef pi pulse: a flat-top erf tone of this length (ns) and rise time at the start of the window.
 DEFAULT_SHELVE_DURATION = 24.0
 SHELVE_RISE = 2.0
@@ -129,10 +136,11 @@ def _flag(value: float, name: str) -> bool:
 
 
 def build(ctx) -> StageBlock:
-    window = ctx.option("duration", 100.0)
+    conditional = ctx.option("conditional_drive", DEFAULT_CONDITIONAL_DRIVE) > 0.0
+    window = ctx.option("duration", DEFAULT_DURATION["conditional" if conditional else "dispersive"])
     if "min_snr" in ctx.options.get(ctx.current_pass, {}):
         return StageBlock(name="readout_reset", duration=window, pulses=select_measured(ctx, window))
-    if ctx.option("conditional_drive", 0.0) > 0.0:
+    if conditional:
         return StageBlock(name="readout_reset", duration=window, pulses=build_conditional(ctx, window))
     pulses = design(
         ctx.qubit,
@@ -150,10 +158,11 @@ def build(ctx) -> StageBlock:
 
 def build_conditional(ctx, window: float):
     """Shelving + qubit-state-dependent displacement (calibration/conditional.py): from the
-    store when calibrated, else calibrated now (about 20 s, stored with --calibrate)."""
+    store when calibrated (`demol calibrate`, or compile --calibrate: about 30 s), else the
+    quick design with the analytic cancel tone."""
     from ..calibration.conditional import design_conditional_readout
 
-    amplitude = ctx.option("conditional_drive", 0.0)
+    amplitude = ctx.option("conditional_drive", DEFAULT_CONDITIONAL_DRIVE)
     frequency = ctx.options.get(ctx.current_pass, {}).get("conditional_frequency")
     frequency = None if frequency is None else ctx.option("conditional_frequency", 0.0)
     t_rise = ctx.option("t_rise", 4.0)
@@ -162,13 +171,13 @@ def build_conditional(ctx, window: float):
     pulse = shelve_tone(ctx.line_name("transmon"), ctx.transitions, shelve_duration) if shelve else None
     start = (2.0 / 3.0) * shelve_duration if shelve else 0.0
 
-    def make():
+    def make(calibrate: bool = True):
         return design_conditional_readout(ctx.device, ctx.qubit_name, ctx.transitions, window=window,
                                           amplitude=amplitude, frequency=frequency, t_rise=t_rise, start=start,
-                                          shelve_pulse=pulse)
+                                          shelve_pulse=pulse, calibrate=calibrate)
 
     stored = ctx.calibrated(make, window, {"t_rise": t_rise})
-    return stored if stored is not None else make()[0]
+    return stored if stored is not None else make(calibrate=False)[0]
 
 
 def select_measured(ctx, window: float):
