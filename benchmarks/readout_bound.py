@@ -124,6 +124,7 @@ def main() -> None:
     p.add_argument("--out", default=None)
     p.add_argument("--seeds", type=int, default=2)
     p.add_argument("--saturation", action="store_true", help="only the constant-drive saturation table")
+    p.add_argument("--scenarios", default="dispersive_ge,dispersive_gf,conditional_ge")
     a = p.parse_args()
     from demol_compiler.model.device import load_device
 
@@ -133,7 +134,7 @@ def main() -> None:
             print(json.dumps(row))
         return
     rows = []
-    for scenario in ("dispersive_ge", "dispersive_gf", "conditional_ge"):
+    for scenario in a.scenarios.split(","):
         for window in (100.0, 200.0):
             for n_max in (4.0, 10.0):
                 t = time.perf_counter()

@@ -22,12 +22,12 @@ import os
 import time
 
 DESIGNS = [
-    {"shelve": 1.0, "photons": 2.0, "readout_fraction": 0.5},
-    {"shelve": 1.0, "photons": 10.0, "readout_fraction": 0.5},
-    {"shelve": 1.0, "photons": 6.0, "readout_fraction": 0.65},
-    {"shelve": 1.0, "photons": 4.0, "readout_fraction": 0.5},
-    {"shelve": 1.0, "photons": 6.0, "readout_fraction": 0.5},
-    {"shelve": 0.0, "photons": 6.0, "readout_fraction": 0.5},
+    {"conditional_drive": 0.0, "shelve": 1.0, "photons": 2.0, "readout_fraction": 0.5},
+    {"conditional_drive": 0.0, "shelve": 1.0, "photons": 10.0, "readout_fraction": 0.5},
+    {"conditional_drive": 0.0, "shelve": 1.0, "photons": 6.0, "readout_fraction": 0.65},
+    {"conditional_drive": 0.0, "shelve": 1.0, "photons": 4.0, "readout_fraction": 0.5},
+    {"conditional_drive": 1.5},
+    {"conditional_drive": 0.0, "shelve": 0.0, "photons": 6.0, "readout_fraction": 0.5},
 ]
 
 
@@ -51,13 +51,32 @@ def export_store(rows: list[dict], directory: str, source: str) -> None:
         key = calibration_key(dev.physics_hash(), "q0", "readout_reset", options)
         figures = {"snr": row["sme"]["snr"], "fidelity": row["sme"]["fidelity"],
                    "assignment_fidelity": row["sme"]["assignment_fidelity"], "shots": row["sme"]["shots"],
-                   "resonator_reset_fidelity": row["resonator_reset_fidelity"], "estimate_snr": row["estimate_snr"],
+                   "resonator_reset_fidelity": row["resonator_reset_fidelity"], "estimate_snr": row.get("estimate_snr"),
                    "transmon_populations_end": row["transmon_populations_end"], "design_options": row["options"],
                    "front_file": source}
         store.save(CalibrationRecord(key=key, device_spec_hash=dev.physics_hash(), qubit="q0", stage="readout_reset",
                                      duration=block.duration, pulses=tuple(block.pulses), figures=figures,
                                      command=row["command"]))
         print(f"stored {key[:16]}: {row['options']} SNR {row['sme']['snr']:.3f}")
+
+
+def row_from_report(path: str, options_json: str) -> dict:
+    """A front row from a verify report (5 x 25, SME at eta = 1) of the design with these options."""
+    with open(path) as fh:
+        r = json.load(fh)
+    st = r["stages"]["readout_reset"]
+    ro = r["readout"]
+    return {
+        "options": json.loads(options_json),
+        "sme": {k: ro[k] for k in ("snr", "fidelity", "assignment_fidelity", "p_e_given_g", "p_g_given_e", "shots", "seed")},
+        "estimate_snr": None,
+        "resonator_reset_fidelity": st["resonator_reset_fidelity"],
+        "max_iq_separation": st["max_iq_separation"],
+        "transmon_populations_end": st["transmon_populations"],
+        "full_protocol_reset_fidelity": r["reset_fidelity"],
+        "levels": r["levels"],
+        "command": f"python benchmarks/stage1_front.py --out <front> --add-verified {path} '{options_json}'",
+    }
 
 
 def evaluate(options: dict, shots: int, seed: int) -> dict:
@@ -104,6 +123,8 @@ def main() -> None:
     p.add_argument("--shots", type=int, default=600)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--store", default=None, metavar="DIR", help="write the measured rows as Stage I records there")
+    p.add_argument("--add-verified", nargs=2, metavar=("REPORT", "OPTIONS_JSON"), default=None,
+                   help="append a row from a `demol verify` report of the schedule compiled with these Stage I options")
     a = p.parse_args()
     rows = []
     if os.path.exists(a.out):
@@ -111,6 +132,12 @@ def main() -> None:
             rows = [json.loads(line) for line in fh if line.strip()]
     if a.store:
         export_store(rows, a.store, a.out)
+        return
+    if a.add_verified:
+        row = row_from_report(*a.add_verified)
+        with open(a.out, "a") as fh:
+            fh.write(json.dumps(row) + "\n")
+        print(json.dumps(row))
         return
     done = [row["options"] for row in rows]
     for options in DESIGNS:

@@ -139,7 +139,8 @@ def build(ctx) -> StageBlock:
     conditional = ctx.option("conditional_drive", DEFAULT_CONDITIONAL_DRIVE) > 0.0
     window = ctx.option("duration", DEFAULT_DURATION["conditional" if conditional else "dispersive"])
     if "min_snr" in ctx.options.get(ctx.current_pass, {}):
-        return StageBlock(name="readout_reset", duration=window, pulses=select_measured(ctx, window))
+        record = select_measured(ctx)
+        return StageBlock(name="readout_reset", duration=record.duration, pulses=record.pulses)
     if conditional:
         return StageBlock(name="readout_reset", duration=window, pulses=build_conditional(ctx, window))
     pulses = design(
@@ -180,18 +181,21 @@ def build_conditional(ctx, window: float):
     return stored if stored is not None else make(calibrate=False)[0]
 
 
-def select_measured(ctx, window: float):
+def select_measured(ctx):
     """The `min_snr` knob: among the Stage I records of this device in the calibration store
     (each with its SME-measured SNR and Lindblad resonator reset, written by
     benchmarks/stage1_front.py), the one with the best mean resonator reset whose SNR is at
-    least min_snr; a clear error naming the measured SNRs when none qualifies."""
+    least min_snr; its window is the record's (or only records of `duration`, if that option
+    is set). A clear error naming the measured SNRs when none qualifies."""
     min_snr = ctx.option("min_snr", 0.0)
+    window = ctx.options.get(ctx.current_pass, {}).get("duration")
     records = [r for r in ctx.store.records(ctx.device.physics_hash(), ctx.qubit_name, "readout_reset")
-               if abs(r.duration - window) < 1e-9 and "snr" in r.figures]
+               if "snr" in r.figures and (window is None or abs(r.duration - ctx.option("duration", 0.0)) < 1e-9)]
     if not records:
         raise PipelineError(
-            f"readout_reset.min_snr: no measured Stage I designs of {window:g} ns for this device in the calibration "
-            "store; measure a front with benchmarks/stage1_front.py --store DIR, or drop min_snr")
+            "readout_reset.min_snr: no measured Stage I designs for this device in the calibration store"
+            + ("" if window is None else f" with duration {window} ns")
+            + "; measure a front with benchmarks/stage1_front.py --store DIR, or drop min_snr")
     eligible = [r for r in records if r.figures["snr"] >= min_snr]
     if not eligible:
         have = ", ".join(f"{r.figures['snr']:.3f}" for r in sorted(records, key=lambda r: r.figures["snr"]))
@@ -203,7 +207,7 @@ def select_measured(ctx, window: float):
 
     best = max(eligible, key=lambda r: (reset(r), r.figures["snr"]))
     ctx.used_calibrations[ctx.current_pass] = best.key
-    return best.pulses
+    return best
 
 
 @hookimpl
