@@ -6,8 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 demol compile paper --qubit q0 --out schedules/paper_q0.json
 demol compile paper --qubit q0 --out schedules/paper_q0.h5
-demol verify schedules/paper_q0.h5 --shots 600 --eta 1.0 --out schedules/paper_q0.verify.json --plots schedules/paper_q0_plots
-demol readout schedules/paper_q0.h5 --shots 600 --eta 0.5 --out schedules/paper_q0.readout_eta0.5.json
+demol verify schedules/paper_q0.h5 --shots 600 --eta 1.0 --also-eta 0.5 --out schedules/paper_q0.verify.json --plots schedules/paper_q0_plots
+# Stage I trade-off front (SME per design; about 8 min each on 2 cores)
+python benchmarks/stage1_front.py --out schedules/stage1_front.jsonl
 # higher-truncation check of the full protocol (about 1 h on 2 cores)
 demol simulate schedules/paper_q0.h5 --initial g,e,e+0.1f --levels 6,35 --observe-every 10 --quiet --out schedules/paper_q0.full_6x35.json
 # stage-alone checks at 6 x 35 (about 20 min)
