@@ -23,10 +23,10 @@ import time
 
 DESIGNS = [
     {"conditional_drive": 0.0, "shelve": 1.0, "photons": 2.0, "readout_fraction": 0.5},
+    {"conditional_drive": 1.5},
     {"conditional_drive": 0.0, "shelve": 1.0, "photons": 10.0, "readout_fraction": 0.5},
     {"conditional_drive": 0.0, "shelve": 1.0, "photons": 6.0, "readout_fraction": 0.65},
     {"conditional_drive": 0.0, "shelve": 1.0, "photons": 4.0, "readout_fraction": 0.5},
-    {"conditional_drive": 1.5},
     {"conditional_drive": 0.0, "shelve": 0.0, "photons": 6.0, "readout_fraction": 0.5},
 ]
 

@@ -13,3 +13,4 @@ python benchmarks/stage1_front.py --out schedules/stage1_front.jsonl
 demol simulate schedules/paper_q0.h5 --initial g,e,e+0.1f --levels 6,35 --observe-every 10 --quiet --out schedules/paper_q0.full_6x35.json
 # stage-alone checks at 6 x 35 (about 20 min)
 python benchmarks/stage_checks.py schedules/paper_q0.h5 --levels 6,35 --out schedules/paper_q0.stages_6x35.json
+python benchmarks/plot_stage1_front.py schedules/stage1_front.jsonl docs/stage1_front.png
