@@ -31,6 +31,21 @@ DESIGNS = [
 ]
 
 
+#: Calibrations the front's designs need beyond the shipped ones (e.g. the cancel tone of a
+#: conditional design with another drive), made on first use and kept for the export.
+FRONT_CALIBRATIONS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "results", "front_calibrations")
+
+
+def compile_design(options: dict):
+    """The paper schedule with these Stage I options, calibrating what is not stored."""
+    from demol_compiler.calibration.store import SHIPPED_DIR, CalibrationStore
+    from demol_compiler.model.instruction import DemolitionMeasure
+    from demol_compiler.pipeline.compiler import compile_schedule
+
+    store = CalibrationStore([FRONT_CALIBRATIONS, SHIPPED_DIR])
+    return compile_schedule(paper_with(options), DemolitionMeasure(qubit="q0"), calibrate=True, store=store)
+
+
 def paper_with(options: dict):
     from demol_compiler.model.device import load_device
 
@@ -40,13 +55,11 @@ def paper_with(options: dict):
 
 def export_store(rows: list[dict], directory: str, source: str) -> None:
     from demol_compiler.calibration.store import CalibrationRecord, CalibrationStore, calibration_key
-    from demol_compiler.model.instruction import DemolitionMeasure
-    from demol_compiler.pipeline.compiler import compile_schedule
 
     store = CalibrationStore([directory])
     for row in rows:
         dev = paper_with(row["options"])
-        block = compile_schedule(dev, DemolitionMeasure(qubit="q0")).timed.blocks[0]
+        block = compile_design(row["options"]).timed.blocks[0]
         options = {**row["options"], "window_ns": block.duration, "measured_front": True}
         key = calibration_key(dev.physics_hash(), "q0", "readout_reset", options)
         figures = {"snr": row["sme"]["snr"], "fidelity": row["sme"]["fidelity"],
@@ -82,13 +95,11 @@ def row_from_report(path: str, options_json: str) -> dict:
 def evaluate(options: dict, shots: int, seed: int) -> dict:
     import numpy as np
 
-    from demol_compiler.model.instruction import DemolitionMeasure
-    from demol_compiler.pipeline.compiler import compile_schedule
     from demol_compiler.readout import run_readout
     from demol_compiler.readout.estimate import estimate_schedule_snr
     from demol_compiler.verification.verify import simulate_schedule
 
-    sched = compile_schedule(paper_with(options), DemolitionMeasure(qubit="q0"))
+    sched = compile_design(options)
     block = sched.timed.blocks[0]
     t = time.perf_counter()
     lind = simulate_schedule(sched, ("g", "e"), t_start=block.start, t_stop=block.stop, observe_every=1.0,
