@@ -24,6 +24,7 @@ import time
 DESIGNS = [
     {"conditional_drive": 0.0, "shelve": 1.0, "photons": 2.0, "readout_fraction": 0.5},
     {"conditional_drive": 1.5},
+    {"conditional_drive": 2.0, "duration": 300.0},
     {"conditional_drive": 0.0, "shelve": 1.0, "photons": 10.0, "readout_fraction": 0.5},
     {"conditional_drive": 0.0, "shelve": 1.0, "photons": 6.0, "readout_fraction": 0.65},
     {"conditional_drive": 0.0, "shelve": 1.0, "photons": 4.0, "readout_fraction": 0.5},
@@ -134,6 +135,7 @@ def main() -> None:
     p.add_argument("--shots", type=int, default=600)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--store", default=None, metavar="DIR", help="write the measured rows as Stage I records there")
+    p.add_argument("--only", default=None, metavar="OPTIONS_JSON", help="measure just this design of the list")
     p.add_argument("--add-verified", nargs=2, metavar=("REPORT", "OPTIONS_JSON"), default=None,
                    help="append a row from a `demol verify` report of the schedule compiled with these Stage I options")
     a = p.parse_args()
@@ -151,7 +153,10 @@ def main() -> None:
         print(json.dumps(row))
         return
     done = [row["options"] for row in rows]
-    for options in DESIGNS:
+    designs = DESIGNS if a.only is None else [json.loads(a.only)]
+    if a.only is not None and designs[0] not in DESIGNS:
+        raise SystemExit(f"--only {a.only}: not in DESIGNS")
+    for options in designs:
         if options in done:
             continue
         row = evaluate(options, a.shots, a.seed)
