@@ -108,9 +108,12 @@ def evaluate(options: dict, shots: int, seed: int) -> dict:
     reset = {s: math.sqrt(max(float(lind.photon_distribution[k, -1, 0]), 0.0)) for k, s in enumerate(("g", "e"))}
     alpha = lind.alpha_re + 1j * lind.alpha_im
     lind_s = time.perf_counter() - t
-    est = estimate_schedule_snr(sched)
     shelved = float(lind.populations[1, :, 2].mean()) if options.get("shelve", 1.0) else None
-    est_mix = estimate_schedule_snr(sched, shelved_fraction=shelved) if shelved is not None else est
+    try:
+        est = estimate_schedule_snr(sched)
+        est_mix = estimate_schedule_snr(sched, shelved_fraction=shelved) if shelved is not None else est
+    except ValueError:  # a transmon-line readout tone: outside the estimate's model
+        est = est_mix = {"snr": None}
     t = time.perf_counter()
     ro = run_readout(sched, shots=shots, eta=1.0, seed=seed, progress=False).to_dict()
     return {

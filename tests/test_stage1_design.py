@@ -131,3 +131,16 @@ def test_min_snr_knob_on_the_shipped_front():
     assert key_hi != key_lo and key_hi.startswith("readout_reset=")
     assert hi.duration == 200.0 and {p.label for p in hi.pulses} == {"shelve_ef", "CD", "CD_cancel"}
     assert lo.duration == 100.0 and {p.label for p in lo.pulses} == {"shelve_ef", "QR", "RR_g", "RR_e"}
+
+
+def test_snr_estimate_refuses_the_conditional_design():
+    """The linear-response estimate has no transmon-line drive: on the default (conditional)
+    Stage I it says so instead of returning a number."""
+    from demol_compiler.model.device import load_device
+    from demol_compiler.model.instruction import DemolitionMeasure
+    from demol_compiler.pipeline.compiler import compile_schedule
+    from demol_compiler.readout.estimate import estimate_schedule_snr
+
+    s = compile_schedule(load_device("paper"), DemolitionMeasure(qubit="q0"))
+    with pytest.raises(ValueError, match=r"transmon-line tones \['CD'\]"):
+        estimate_schedule_snr(s)

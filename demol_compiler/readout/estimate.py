@@ -164,6 +164,11 @@ def estimate_schedule_snr(schedule, *, stage: str = "readout_reset", eta: float 
 
     jax.config.update("jax_enable_x64", True)
     tau, eps, block = _resonator_drive(schedule, stage, dt)
+    xy = schedule.line_for("transmon").name
+    other = [p.label for p in block.pulses if p.line == xy and p.label != "shelve_ef"]
+    if other:
+        raise ValueError(f"estimate_schedule_snr: transmon-line tones {other} drive the resonator through the "
+                         "coupling, which this model does not include; use the SME checker (run_readout)")
     dev = schedule.device
     q = dev.qubit(schedule.timed.qubit)
     tr = transitions(dev, schedule.timed.qubit)
