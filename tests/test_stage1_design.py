@@ -111,9 +111,9 @@ def test_conditional_displacement_cancel_tone_makes_pointers_antipodal():
 
 
 def test_min_snr_knob_on_the_shipped_front():
-    """The paper device's measured Stage I designs ship in the calibration store: min_snr 2
-    takes the conditional-displacement readout (SNR 2.43, 200 ns), min_snr 0.6 the shelved
-    dispersive one with the better resonator reset (SNR 0.71, 100 ns)."""
+    """The paper device's measured Stage I designs ship in the calibration store: min_snr 2.2
+    takes the 2 rad/ns conditional-displacement readout (SNR 2.43, 200 ns); min_snr 0.5 the
+    shelved dispersive design with the best resonator reset (SNR 0.56, 100 ns)."""
     from demol_compiler.calibration.store import SHIPPED_DIR, CalibrationStore
     from demol_compiler.model.device import load_device
     from demol_compiler.model.instruction import DemolitionMeasure
@@ -127,7 +127,7 @@ def test_min_snr_knob_on_the_shipped_front():
         s = compile_schedule(d, DemolitionMeasure(qubit="q0"), store=store)
         return s.provenance.calibration.split(",")[0], s.timed.blocks[0]
 
-    (key_hi, hi), (key_lo, lo) = stage1(2.0), stage1(0.6)
+    (key_hi, hi), (key_lo, lo) = stage1(2.2), stage1(0.5)
     assert key_hi != key_lo and key_hi.startswith("readout_reset=")
     assert hi.duration == 200.0 and {p.label for p in hi.pulses} == {"shelve_ef", "CD", "CD_cancel"}
     assert lo.duration == 100.0 and {p.label for p in lo.pulses} == {"shelve_ef", "QR", "RR_g", "RR_e"}
