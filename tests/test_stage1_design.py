@@ -111,9 +111,10 @@ def test_conditional_displacement_cancel_tone_makes_pointers_antipodal():
 
 
 def test_min_snr_knob_on_the_shipped_front():
-    """The paper device's measured Stage I designs ship in the calibration store: min_snr 2.2
-    takes the 2 rad/ns conditional-displacement readout (SNR 2.43, 200 ns); min_snr 0.5 the
-    shelved dispersive design with the best resonator reset (SNR 0.56, 100 ns)."""
+    """The paper device's measured Stage I designs ship in the calibration store. min_snr 2.2
+    takes the best resonator reset among SNR >= 2.2: the 300 ns conditional design (SNR
+    2.78); with duration 200 it must take the 200 ns one (SNR 2.43); min_snr 0.5 takes the
+    shelved dispersive design with the best reset of all (SNR 0.56, 100 ns)."""
     from demol_compiler.calibration.store import SHIPPED_DIR, CalibrationStore
     from demol_compiler.model.device import load_device
     from demol_compiler.model.instruction import DemolitionMeasure
@@ -122,14 +123,15 @@ def test_min_snr_knob_on_the_shipped_front():
     dev = load_device("paper")
     store = CalibrationStore([SHIPPED_DIR])
 
-    def stage1(min_snr):
-        d = dev.model_copy(update={"pipeline": dev.pipeline.model_copy(update={"options": {"readout_reset": {"min_snr": min_snr}}})})
+    def stage1(**opts):
+        d = dev.model_copy(update={"pipeline": dev.pipeline.model_copy(update={"options": {"readout_reset": opts}})})
         s = compile_schedule(d, DemolitionMeasure(qubit="q0"), store=store)
         return s.provenance.calibration.split(",")[0], s.timed.blocks[0]
 
-    (key_hi, hi), (key_lo, lo) = stage1(2.2), stage1(0.5)
-    assert key_hi != key_lo and key_hi.startswith("readout_reset=")
-    assert hi.duration == 200.0 and {p.label for p in hi.pulses} == {"shelve_ef", "CD", "CD_cancel"}
+    (k300, b300), (k200, b200), (klo, lo) = stage1(min_snr=2.2), stage1(min_snr=2.2, duration=200.0), stage1(min_snr=0.5)
+    assert len({k300, k200, klo}) == 3 and k300.startswith("readout_reset=")
+    assert b300.duration == 300.0 and b200.duration == 200.0
+    assert {p.label for p in b300.pulses} == {p.label for p in b200.pulses} == {"shelve_ef", "CD", "CD_cancel"}
     assert lo.duration == 100.0 and {p.label for p in lo.pulses} == {"shelve_ef", "QR", "RR_g", "RR_e"}
 
 
