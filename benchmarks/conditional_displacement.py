@@ -3,7 +3,7 @@
 A flat-top tone of amplitude A_q (rad/ns) at f_d on the transmon line drives the resonator
 through g (a_q + a_q^dag)(a_r + a_r^dag) with an amplitude that depends on the transmon
 state; a resonator tone at f_d cancels the part common to g and f (calibrated here by two
-linear-response runs at 5 x 10). Initial states |g,0> and |f,0> (ideal shelving). Printed:
+linear-response runs at 5 x 10, `calibration.conditional.cancel_tone`). Initial states |g,0> and |f,0> (ideal shelving). Printed:
 the pointer states at mid-plateau (frame of f_d), the largest separation, photon numbers,
 populations at the end of the 100 ns window, and the white-noise SNR bound
 sqrt(2 kappa int |alpha_f - alpha_g|^2 dt) (heterodyne, eta = 1; excess noise and decay of
@@ -18,34 +18,12 @@ import sys
 
 import numpy as np
 
+from demol_compiler.calibration.conditional import cancel_tone, conditional_tones, pointer_trajectory
 from demol_compiler.model.device import load_device
-from demol_compiler.pulses.builders import flat_top_tone
-from demol_compiler.pulses.tones import pack_pulses
-from demol_compiler.simulation import build_model, simulate
+from demol_compiler.simulation import build_model
 
-WINDOW, START, STOP, RISE = 100.0, 16.0, 88.0, 4.0
-OBSERVE = 2.0
-
-
-def run(model, device, a_q: float, f_d: float, c_r: float, phase_r: float, states):
-    tq = [(0.0, WINDOW, flat_top_tone("q0.xy", "CD", a_q, WINDOW, f_d, RISE, start=START, stop=STOP))] if a_q else []
-    tr = [(0.0, WINDOW, flat_top_tone("q0.ro", "C", c_r, WINDOW, f_d, RISE, start=START, stop=STOP, phase=phase_r))] if c_r else []
-    r = simulate(model, {"transmon": pack_pulses(tq) if tq else None, "resonator": pack_pulses(tr) if tr else None},
-                 list(states), WINDOW, progress=False, observe_every=OBSERVE, error_estimate=False)
-    f_r = device.qubit("q0").resonator.frequency
-    alpha = (r.alpha_re + 1j * r.alpha_im) * np.exp(1j * 2 * np.pi * (f_d - f_r) * r.times)[None, :]
-    k = int(np.argmin(abs(r.times - 0.5 * (START + STOP))))
-    return alpha, r, k
-
-
-def cancel_tone(device, a_q: float, f_d: float, levels=(5, 10)):
-    """(amplitude, phase) of the resonator tone that cancels the g/f-averaged pointer at mid-plateau."""
-    model = build_model(device, "q0", levels)
-    a, _, k = run(model, device, a_q, f_d, 0.0, 0.0, ("g", "f"))
-    unit = 0.05
-    b, _, _ = run(model, device, 0.0, f_d, unit, 0.0, ("g", "f"))
-    z = -a[:, k].mean() / (b[:, k].mean() / unit)  # response to c* = A e^{-i phi}
-    return float(abs(z)), float(-np.angle(z))
+WINDOW, START, RISE = 100.0, 16.0, 4.0
+OBSERVE = 2.0  # ns, the spacing of pointer_trajectory's observations
 
 
 def main() -> None:
@@ -54,8 +32,11 @@ def main() -> None:
     kappa = device.qubit("q0").resonator.kappa
     model = build_model(device, "q0", (5, 15))
     for a_q in (float(x) for x in sys.argv[2:]):
-        c_r, phase_r = cancel_tone(device, a_q, f_d)
-        a, r, k = run(model, device, a_q, f_d, c_r, phase_r, ("g", "f"))
+        kw = dict(window=WINDOW, start=START, amplitude=a_q, frequency=f_d, t_rise=RISE)
+        c_r, phase_r = cancel_tone(device, "q0", 2, **kw)
+        cd, cc = conditional_tones("q0.xy", "q0.ro", cancel=(c_r, phase_r), **kw)
+        r, a = pointer_trajectory(model, device, "q0", [cd], [cc], ("g", "f"), WINDOW, f_d)
+        k = int(np.argmin(abs(r.times - 0.5 * (cd.envelope.t0 + cd.envelope.t1))))
         sep = np.abs(a[1] - a[0])
         white = np.sqrt(2.0 * kappa * np.sum(sep[1:] ** 2) * OBSERVE)
         print(f"A_q {a_q} rad/ns, f_d {f_d} GHz, cancel {c_r:.4f} rad/ns at {phase_r:.3f} rad: "

@@ -24,8 +24,8 @@ import numpy as np
 from ..conventions import TWO_PI
 from ..pulses.builders import EDGE_RISES, flat_top_tone
 
-__all__ = ["CANCEL_LEVELS", "conditional_tones", "polarisability", "analytic_cancel", "cancel_tone",
-           "design_conditional_readout"]
+__all__ = ["CANCEL_LEVELS", "conditional_tones", "polarisability", "analytic_cancel", "pointer_trajectory",
+           "cancel_tone", "design_conditional_readout"]
 
 #: (N_q, N_r) of the linear-response runs that calibrate the cancel tone.
 CANCEL_LEVELS = (5, 10)
@@ -69,7 +69,9 @@ def analytic_cancel(device, qubit: str, bright: int, *, amplitude: float, freque
     return float(g * amplitude * mean), 0.0
 
 
-def _pointer_mid(model, device, qubit, pulses_q, pulses_r, states, window, frequency, t_mid):
+def pointer_trajectory(model, device, qubit, pulses_q, pulses_r, states, window: float, frequency: float):
+    """(result, alpha) of a lab-frame run of these tones from `states` over [0, window] ns:
+    alpha[s, k] = <a_r> in the frame of `frequency` (GHz) at result.times[k] (every 2 ns)."""
     from ..pulses.tones import pack_pulses
     from ..simulation import simulate
 
@@ -80,8 +82,12 @@ def _pointer_mid(model, device, qubit, pulses_q, pulses_r, states, window, frequ
     r = simulate(model, drives, list(states), window, progress=False, observe_every=_OBSERVE, error_estimate=False)
     alpha = (r.alpha_re + 1j * r.alpha_im) * np.exp(
         1j * TWO_PI * (frequency - device.qubit(qubit).resonator.frequency) * r.times)[None, :]
-    k = int(np.argmin(np.abs(r.times - t_mid)))
-    return alpha[:, k]
+    return r, alpha
+
+
+def _pointer_mid(model, device, qubit, pulses_q, pulses_r, states, window, frequency, t_mid):
+    r, alpha = pointer_trajectory(model, device, qubit, pulses_q, pulses_r, states, window, frequency)
+    return alpha[:, int(np.argmin(np.abs(r.times - t_mid)))]
 
 
 def cancel_tone(device, qubit: str, bright: int, *, window: float, start: float, amplitude: float, frequency: float,
@@ -115,16 +121,17 @@ def design_conditional_readout(device, qubit: str, transitions, *, window: float
     bright = 2 if shelve_pulse is not None else 1
     f_bright = transitions.resonator_f if bright == 2 else transitions.resonator_e
     f_d = 0.5 * (transitions.resonator_g + f_bright) if frequency is None else frequency
+    quick = analytic_cancel(device, qubit, bright, amplitude=amplitude, frequency=f_d)
     if calibrate:
         cancel = cancel_tone(device, qubit, bright, window=window, start=start, amplitude=amplitude, frequency=f_d,
                              t_rise=t_rise)
     else:
-        cancel = analytic_cancel(device, qubit, bright, amplitude=amplitude, frequency=f_d)
+        cancel = quick
     q = device.qubit(qubit)
     cd, cc = conditional_tones(q.line_for("transmon")[0], q.line_for("resonator")[0], window=window, start=start,
                                amplitude=amplitude, frequency=f_d, t_rise=t_rise, cancel=cancel)
     pulses = ((shelve_pulse,) if shelve_pulse is not None else ()) + (cd, cc)
     info = {"cancel_amplitude": cancel[0], "cancel_phase": cancel[1], "drive_frequency": f_d,
             "cancel_levels": list(CANCEL_LEVELS) if calibrate else None,
-            "analytic_cancel": list(analytic_cancel(device, qubit, bright, amplitude=amplitude, frequency=f_d))}
+            "analytic_cancel": list(quick)}
     return pulses, info

@@ -75,15 +75,18 @@ class CalibrationStore:
     def __init__(self, directories: list[Path] | None = None):
         self.directories = [Path(d) for d in (directories or [user_store_dir(), SHIPPED_DIR])]
 
+    @staticmethod
+    def _read(path: Path) -> dict:
+        try:
+            return json.loads(path.read_text(encoding="utf-8"))
+        except (OSError, json.JSONDecodeError) as exc:
+            raise DemolError(f"{path}: unreadable calibration record: {exc}") from None
+
     def load(self, key: str) -> CalibrationRecord | None:
         for directory in self.directories:
             path = directory / f"{key}.json"
             if path.exists():
-                try:
-                    data = json.loads(path.read_text(encoding="utf-8"))
-                except (OSError, json.JSONDecodeError) as exc:
-                    raise DemolError(f"{path}: unreadable calibration record: {exc}") from None
-                return CalibrationRecord.from_dict(data, str(path))
+                return CalibrationRecord.from_dict(self._read(path), str(path))
         return None
 
     def records(self, device_hash: str, qubit: str, stage: str) -> list[CalibrationRecord]:
@@ -94,10 +97,7 @@ class CalibrationStore:
             for path in sorted(Path(directory).glob("*.json")) if Path(directory).is_dir() else ():
                 if path.stem in seen:
                     continue
-                try:
-                    data = json.loads(path.read_text(encoding="utf-8"))
-                except (OSError, json.JSONDecodeError) as exc:
-                    raise DemolError(f"{path}: unreadable calibration record: {exc}") from None
+                data = self._read(path)
                 if data.get("device_spec_hash") == device_hash and data.get("qubit") == qubit and data.get("stage") == stage:
                     seen[path.stem] = CalibrationRecord.from_dict(data, str(path))
         return list(seen.values())

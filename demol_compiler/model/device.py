@@ -195,9 +195,13 @@ class DeviceSpec(FrozenModel):
             thermal_occupation(q.resonator.frequency, self.bath_temperature),
         )
 
-    def canonical_json(self) -> str:
-        """Deterministic JSON of the spec (sorted keys): the input of `spec_hash`."""
-        return json.dumps(self.model_dump(mode="json"), sort_keys=True, separators=(",", ":"))
+    def canonical_json(self, exclude: tuple[str, ...] = ()) -> str:
+        """Deterministic JSON of the spec (sorted keys) without the top-level fields
+        `exclude`: the input of `spec_hash` and `physics_hash`."""
+        doc = self.model_dump(mode="json")
+        for name in exclude:
+            doc.pop(name, None)
+        return json.dumps(doc, sort_keys=True, separators=(",", ":"))
 
     def spec_hash(self) -> str:
         """sha256 of the canonical JSON; keys provenance and the schedule file's device check."""
@@ -207,10 +211,7 @@ class DeviceSpec(FrozenModel):
         """sha256 of the spec without its `name` and `pipeline` sections: what a stage's
         calibration depends on (the stage's own options are part of the calibration key), so
         renaming a device or changing another stage's options keeps its calibrations."""
-        doc = self.model_dump(mode="json")
-        doc.pop("name", None)
-        doc.pop("pipeline", None)
-        return hashlib.sha256(json.dumps(doc, sort_keys=True, separators=(",", ":")).encode()).hexdigest()
+        return hashlib.sha256(self.canonical_json(exclude=("name", "pipeline")).encode()).hexdigest()
 
     def to_yaml(self) -> str:
         """YAML text of the spec, without unset optional fields."""

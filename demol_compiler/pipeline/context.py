@@ -73,9 +73,12 @@ class CompileContext:
         self.used_calibrations[self.current_pass] = key
         return record.pulses
 
-    def option(self, name: str, default: float) -> float:
-        """Numeric option `name` of the current pass (pipeline.options.<pass>.<name>)."""
+    def option(self, name: str, default: float | None) -> float | None:
+        """Numeric option `name` of the current pass (pipeline.options.<pass>.<name>);
+        `default` when it is not set (None: tells "not set" apart from any number)."""
         value = self.options.get(self.current_pass, {}).get(name, default)
+        if value is None:
+            return None
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise PipelineError(f"option {self.current_pass}.{name} must be a number, got {value!r}")
         return float(value)

@@ -130,24 +130,17 @@ def snr_estimate(eps, branches_g, branches_e, dt: float, kappa: float, gamma: fl
 
 
 def _resonator_drive(schedule, stage: str, dt: float):
-    """(t_mid, eps) of the resonator line's tones over the stage block, frame of the bare w_r."""
-    from ..conventions import TWO_PI
-    from ..pulses.tones import complex_envelope
+    """(t_mid, eps, block) of the resonator line's tones over the stage block: eps = b*/2 with
+    b the complex baseband of the tones taken at the bare w_r (block-local time)."""
+    from ..pulses.tones import baseband_from_packed, pack_pulses
 
     block = next(b for b in schedule.timed.blocks if b.name == stage)
     line = schedule.line_for("resonator").name
-    q = schedule.device.qubit(schedule.timed.qubit)
-    w_r = q.resonator.omega
+    w_r = schedule.device.qubit(schedule.timed.qubit).resonator.omega
     n = int(round(block.duration / dt))
     tau = (np.arange(n) + 0.5) * dt
-    eps = np.zeros(n, dtype=complex)
-    for p in block.pulses:
-        if p.line != line:
-            continue
-        e = p.envelope
-        c = complex_envelope(tau, e.amplitude, e.t0, e.t1, e.t_rise, p.phase, p.drag)
-        eps += 0.5 * np.conj(c) * np.exp(-1j * (TWO_PI * p.frequency - w_r) * tau)
-    return tau, eps, block
+    packed = pack_pulses((0.0, block.duration, p) for p in block.pulses if p.line == line)
+    return tau, 0.5 * np.conj(baseband_from_packed(tau, packed, w_r)), block
 
 
 def estimate_schedule_snr(schedule, *, stage: str = "readout_reset", eta: float = 1.0, dt: float = 0.25,

@@ -138,7 +138,7 @@ def _flag(value: float, name: str) -> bool:
 def build(ctx) -> StageBlock:
     conditional = ctx.option("conditional_drive", DEFAULT_CONDITIONAL_DRIVE) > 0.0
     window = ctx.option("duration", DEFAULT_DURATION["conditional" if conditional else "dispersive"])
-    if "min_snr" in ctx.options.get(ctx.current_pass, {}):
+    if ctx.option("min_snr", None) is not None:
         record = select_measured(ctx)
         return StageBlock(name="readout_reset", duration=record.duration, pulses=record.pulses)
     if conditional:
@@ -164,8 +164,7 @@ def build_conditional(ctx, window: float):
     from ..calibration.conditional import design_conditional_readout
 
     amplitude = ctx.option("conditional_drive", DEFAULT_CONDITIONAL_DRIVE)
-    frequency = ctx.options.get(ctx.current_pass, {}).get("conditional_frequency")
-    frequency = None if frequency is None else ctx.option("conditional_frequency", 0.0)
+    frequency = ctx.option("conditional_frequency", None)
     t_rise = ctx.option("t_rise", 4.0)
     shelve = _flag(ctx.option("shelve", 1.0), "shelve")
     shelve_duration = ctx.option("shelve_duration", DEFAULT_SHELVE_DURATION)
@@ -188,13 +187,13 @@ def select_measured(ctx):
     least min_snr; its window is the record's (or only records of `duration`, if that option
     is set). A clear error naming the measured SNRs when none qualifies."""
     min_snr = ctx.option("min_snr", 0.0)
-    window = ctx.options.get(ctx.current_pass, {}).get("duration")
+    window = ctx.option("duration", None)
     records = [r for r in ctx.store.records(ctx.device.physics_hash(), ctx.qubit_name, "readout_reset")
-               if "snr" in r.figures and (window is None or abs(r.duration - ctx.option("duration", 0.0)) < 1e-9)]
+               if "snr" in r.figures and (window is None or abs(r.duration - window) < 1e-9)]
     if not records:
         raise PipelineError(
             "readout_reset.min_snr: no measured Stage I designs for this device in the calibration store"
-            + ("" if window is None else f" with duration {window} ns")
+            + ("" if window is None else f" with duration {window:g} ns")
             + "; measure a front with benchmarks/stage1_front.py --store DIR, or drop min_snr")
     eligible = [r for r in records if r.figures["snr"] >= min_snr]
     if not eligible:
