@@ -6,7 +6,8 @@ resonator reset (Lindblad, 5 x 25) and the linear-response estimate, for a list 
 
 The second form measures nothing: it writes each measured design as a Stage I record of the
 calibration store (pulses recompiled from the row's options, figures = the measured numbers),
-which is what the `readout_reset.min_snr` knob chooses from.
+which is what the `readout_reset.min_snr` knob chooses from. Rows already in the store (same
+design options) are left as they are.
 
 Each design is the built-in Stage I with pipeline options set in a copy of the paper spec
 (only the Stage I window is simulated, so the other stages' calibration does not matter).
@@ -23,8 +24,11 @@ import time
 
 DESIGNS = [
     {"conditional_drive": 0.0, "shelve": 1.0, "photons": 2.0, "readout_fraction": 0.5},
-    {"conditional_drive": 1.5},
-    {"conditional_drive": 2.0, "duration": 300.0},
+    {"conditional_drive": 1.5, "optimise": 0.0},
+    {"conditional_drive": 2.0, "duration": 300.0, "optimise": 0.0},
+    # the optimiser's designs (calibration/readout_control.py, run by the Stage I calibration)
+    {},
+    {"duration": 300.0},
     {"conditional_drive": 0.0, "shelve": 1.0, "photons": 10.0, "readout_fraction": 0.5},
     {"conditional_drive": 0.0, "shelve": 1.0, "photons": 6.0, "readout_fraction": 0.65},
     {"conditional_drive": 0.0, "shelve": 1.0, "photons": 4.0, "readout_fraction": 0.5},
@@ -58,7 +62,10 @@ def export_store(rows: list[dict], directory: str, source: str) -> None:
     from demol_compiler.calibration.store import CalibrationRecord, CalibrationStore, calibration_key
 
     store = CalibrationStore([directory])
+    have = [r.figures.get("design_options") for r in store.records(paper_with({}).physics_hash(), "q0", "readout_reset")]
     for row in rows:
+        if row["options"] in have:  # measured design already stored (its pulses are the measured ones)
+            continue
         dev = paper_with(row["options"])
         block = compile_design(row["options"]).timed.blocks[0]
         options = {**row["options"], "window_ns": block.duration, "measured_front": True}

@@ -40,6 +40,7 @@ def _cmd_compile(args: argparse.Namespace) -> int:
         replace=_parse_replace(args.replace),
         allow_clipping=args.allow_clipping,
         calibrate=args.calibrate,
+        progress=args.calibrate,
     )
     save_schedule(schedule, args.out)
     stages = " -> ".join(b.name for b in schedule.timed.blocks)
@@ -63,7 +64,8 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     if args.force:
         for old in store_dir.glob("*.json"):
             old.unlink()
-    schedule = compile_schedule(load_device(args.device), DemolitionMeasure(qubit=args.qubit), calibrate=True, store=store)
+    schedule = compile_schedule(load_device(args.device), DemolitionMeasure(qubit=args.qubit), calibrate=True, store=store,
+                                progress=True)
     print(f"calibrated {args.device} {args.qubit}: {schedule.provenance.calibration or 'nothing to calibrate'} in {store.directories[0]}")
     return 0
 

@@ -30,7 +30,7 @@ def test_stage_one_shelving_option_and_pulse():
         return {p.label: p for p in s.timed.blocks[0].pulses}
 
     on, off = stage1(conditional_drive=0.0), stage1(conditional_drive=0.0, shelve=0.0)
-    assert set(stage1()) == {"shelve_ef", "CD", "CD_cancel"}
+    assert set(stage1()) == {"shelve_ef", "CD", "CD_cancel", "RR_g", "RR_f"}  # the shipped optimised design
     assert on["shelve_ef"].line == "q0.xy" and on["shelve_ef"].frequency == pytest.approx(tr.ef)
     e = on["shelve_ef"].envelope
     assert e.amplitude * (e.t1 - e.t0) * tr.ef_element == pytest.approx(np.pi)
@@ -112,9 +112,10 @@ def test_conditional_displacement_cancel_tone_makes_pointers_antipodal():
 
 def test_min_snr_knob_on_the_shipped_front():
     """The paper device's measured Stage I designs ship in the calibration store. min_snr 2.2
-    takes the best resonator reset among SNR >= 2.2: the 300 ns conditional design (SNR
-    2.78); with duration 200 it must take the 200 ns one (SNR 2.43); min_snr 0.5 takes the
-    shelved dispersive design with the best reset of all (SNR 0.56, 100 ns)."""
+    takes the best resonator reset among SNR >= 2.2: the optimiser's 300 ns design (SNR
+    2.89, reset 99.6 / 98.7 %); with duration 200 it must take a 200 ns one (the optimiser's,
+    SNR 2.41, whose reset beats the unoptimised SNR 2.43 design); min_snr 0.5 with duration
+    100 takes the shelved dispersive design with the best reset (SNR 0.56)."""
     from demol_compiler.calibration.store import SHIPPED_DIR, CalibrationStore
     from demol_compiler.model.device import load_device
     from demol_compiler.model.instruction import DemolitionMeasure
@@ -128,21 +129,33 @@ def test_min_snr_knob_on_the_shipped_front():
         s = compile_schedule(d, DemolitionMeasure(qubit="q0"), store=store)
         return s.provenance.calibration.split(",")[0], s.timed.blocks[0]
 
-    (k300, b300), (k200, b200), (klo, lo) = stage1(min_snr=2.2), stage1(min_snr=2.2, duration=200.0), stage1(min_snr=0.5)
+    (k300, b300), (k200, b200) = stage1(min_snr=2.2), stage1(min_snr=2.2, duration=200.0)
+    klo, lo = stage1(min_snr=0.5, duration=100.0)
     assert len({k300, k200, klo}) == 3 and k300.startswith("readout_reset=")
     assert b300.duration == 300.0 and b200.duration == 200.0
-    assert {p.label for p in b300.pulses} == {p.label for p in b200.pulses} == {"shelve_ef", "CD", "CD_cancel"}
+    optimised = {"shelve_ef", "CD", "CD_cancel", "RR_g", "RR_f"}
+    assert {p.label for p in b300.pulses} == {p.label for p in b200.pulses} == optimised
     assert lo.duration == 100.0 and {p.label for p in lo.pulses} == {"shelve_ef", "QR", "RR_g", "RR_e"}
 
 
-def test_snr_estimate_refuses_the_conditional_design():
-    """The linear-response estimate has no transmon-line drive: on the default (conditional)
-    Stage I it says so instead of returning a number."""
+def test_snr_estimate_sees_the_conditional_drive():
+    """The estimate drives the resonator through the transmon's polarisability: on the
+    conditional Stage I it is well above the estimate of the same block without the
+    transmon tone (whose cancel tone alone reads dispersively), and without the cancel tone
+    the common pointer left costs SNR and photons."""
     from demol_compiler.model.device import load_device
     from demol_compiler.model.instruction import DemolitionMeasure
     from demol_compiler.pipeline.compiler import compile_schedule
-    from demol_compiler.readout.estimate import estimate_schedule_snr
+    from demol_compiler.readout.estimate import ReadoutPhysics, estimate_pulses_snr
 
-    s = compile_schedule(load_device("paper"), DemolitionMeasure(qubit="q0"))
-    with pytest.raises(ValueError, match=r"transmon-line tones \['CD'\]"):
-        estimate_schedule_snr(s)
+    dev = load_device("paper")
+    block = compile_schedule(dev, DemolitionMeasure(qubit="q0")).timed.blocks[0]
+    phys = ReadoutPhysics.of(dev, "q0")
+
+    def est(drop):
+        pulses = [p for p in block.pulses if p.label not in drop]
+        return estimate_pulses_snr(dev, "q0", pulses, block.duration, dt=0.5, decay_bins=4, phys=phys)
+
+    full, no_cd, no_cancel = est(()), est(("CD",)), est(("CD_cancel",))
+    assert full["snr"] > 2.0 and no_cd["snr"] < 0.75 * full["snr"]  # the cancel tone alone reads dispersively
+    assert no_cancel["snr"] < full["snr"] and no_cancel["peak_photons"] > 2.0 * full["peak_photons"]

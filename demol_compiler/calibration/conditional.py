@@ -43,10 +43,11 @@ def conditional_tones(transmon_line: str, resonator_line: str, *, window: float,
     return cd, cc
 
 
-def polarisability(device, qubit: str, level: int, frequency: float) -> float:
+def polarisability(device, qubit: str, level: int, frequency, xp=np):
     """x_s(w) = sum_m |<m|a+a^dag|s>|^2 2 w_ms / (w_ms^2 - w^2) (ns) of the bare Duffing
     transmon in level s at drive frequency f (GHz): <a_q + a_q^dag> = -x_s E for a tone
-    E cos(w t) far from its transitions (linear response, no RWA)."""
+    E cos(w t) far from its transitions (linear response, no RWA). `xp` jax.numpy keeps it
+    differentiable in f; with numpy it returns a float."""
     q = device.qubit(qubit)
     n = np.arange(q.transmon.levels)
     energies = q.transmon.omega * n + 0.5 * q.transmon.delta * n * (n - 1)
@@ -55,8 +56,8 @@ def polarisability(device, qubit: str, level: int, frequency: float) -> float:
     for m, element2 in ((level + 1, level + 1.0), (level - 1, float(level))):
         if 0 <= m < q.transmon.levels:
             w_ms = energies[m] - energies[level]
-            total += element2 * 2.0 * w_ms / (w_ms**2 - w**2)
-    return float(total)
+            total = total + element2 * 2.0 * w_ms / (w_ms**2 - w**2)
+    return float(total) if xp is np else total
 
 
 def analytic_cancel(device, qubit: str, bright: int, *, amplitude: float, frequency: float) -> tuple[float, float]:

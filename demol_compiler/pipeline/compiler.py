@@ -30,11 +30,13 @@ def compile_schedule(
     created: str | None = None,
     calibrate: bool = False,
     store: CalibrationStore | None = None,
+    progress: bool = False,
 ) -> SampledSchedule:
     """Compile `instruction` for `device`. `disable`/`replace` add to the spec's own
     pipeline config; `created` fixes the provenance time stamp (default: now, UTC).
     Stages use calibrations found in `store` (default: user store, then the shipped one);
-    with `calibrate`, missing ones are computed and saved to the store's first directory."""
+    with `calibrate`, missing ones are computed and saved to the store's first directory
+    (`progress`: calibrations that optimise show a progress bar on stderr)."""
     device.qubit(instruction.qubit)  # clear error for an unknown qubit
     config = device.pipeline
     plugins = discover_plugins(extra_plugins)
@@ -50,6 +52,7 @@ def compile_schedule(
         options={k: dict(v) for k, v in config.options.items()},
         allow_clipping=allow_clipping,
         calibrate=calibrate,
+        progress=progress,
         store=store or CalibrationStore(),
     )
     known = {p.name for p in stages} | {lowering.name}

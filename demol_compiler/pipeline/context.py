@@ -28,6 +28,7 @@ class CompileContext:
     allow_clipping: bool = False
     current_pass: str = ""
     calibrate: bool = False
+    progress: bool = False  # calibrations that optimise may show a progress bar
     store: CalibrationStore = field(default_factory=CalibrationStore)
     used_calibrations: dict[str, str] = field(default_factory=dict)
 

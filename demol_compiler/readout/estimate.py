@@ -24,9 +24,17 @@ fluctuations). The state with the transmon in e is a *branch mixture*: each bran
 fixed sequence of transmon levels (e.g. e throughout, or e then f after the shelving pulse)
 with a probability; means and variances of S are mixed by the law of total variance.
 
-Not in the model: qubit transitions during the window (other than through branch weights),
-photon-number-dependent (Kerr) shifts and drives on the transmon line; the SME includes them.
-Units: ns, rad/ns.
+Transmon-line tones near the resonator (the conditional-displacement readout) enter through
+the transmon's linear polarisability x_s (calibration/conditional.py): in level s a tone
+E cos(w t) gives <X_q> = -x_s(w) E cos(w t), hence the resonator drive -g x_s E cos(w t), so
+every branch carries its own drive. Qubit decay during the window is a branch mixture too:
+the bright level decays to the level below at the rate out of its dressed state |s,0>
+(`dressed_decay_rates`: with bare-operator dissipators the photon admixture of |f,0> makes
+it decay about 4x faster than its bare T1), at a time drawn from `decay_bins` intervals.
+
+Not in the model: measurement-induced excitation, leakage above the bright level,
+photon-number-dependent (Kerr) shifts and the transmon's nonlinear response to strong
+tones; the SME includes them. Units: ns, rad/ns.
 """
 
 from __future__ import annotations
@@ -35,16 +43,25 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Branch", "pointer_moments", "signal_statistics", "snr_estimate", "estimate_schedule_snr"]
+def _jnp():
+    import jax.numpy as jnp
+
+    return jnp
+
+
+__all__ = ["Branch", "pointer_moments", "signal_statistics", "snr_estimate", "dressed_transition_rates",
+           "transition_branches", "ESTIMATE_LEVELS", "ReadoutPhysics", "readout_branches", "estimate_pulses_snr", "estimate_schedule_snr"]
 
 
 @dataclass(frozen=True)
 class Branch:
-    """One transmon history of a readout: its probability and its detuning D_s(t) (rad/ns,
-    dressed resonator frequency minus bare, on the time grid)."""
+    """One transmon history of a readout: its probability, its detuning D_s(t) (rad/ns,
+    dressed resonator frequency minus bare, on the time grid) and, if the resonator's drive
+    depends on the transmon level, the drive it sees (complex rad/ns; None: the common one)."""
 
     probability: float
     detuning: np.ndarray
+    drive: object = None
 
 
 def pointer_moments(eps, detuning, dt: float, kappa: float, gamma: float):
@@ -103,11 +120,14 @@ def snr_estimate(eps, branches_g, branches_e, dt: float, kappa: float, gamma: fl
     `eps_e`, if given, is the drive the resonator sees with the transmon prepared in e (a
     qubit-state-dependent drive, e.g. transmon-mediated); default eps for both.
     Returns a dict of jax scalars: snr, white_fraction (white noise share of Var S, mean of
-    the two states). jax-differentiable in eps."""
+    the two states), photon numbers at the end (largest branch: final_photons_s; branch
+    mean: mean_final_photons_s) and the peak over branches and time. jax-differentiable in eps."""
     import jax.numpy as jnp
 
     def mixture(branches, drive):
-        return [(b.probability, b.detuning, pointer_moments(drive, b.detuning, dt, kappa, gamma)) for b in branches]
+        return [(b.probability, b.detuning,
+                 pointer_moments(drive if b.drive is None else b.drive, b.detuning, dt, kappa, gamma))
+                for b in branches]
 
     mix = {"g": mixture(branches_g, eps), "e": mixture(branches_e, eps if eps_e is None else eps_e)}
     mean_a = {s: sum(p * mom[0] for p, _, mom in mix[s]) / sum(p for p, _, _ in mix[s]) for s in mix}
@@ -123,61 +143,205 @@ def snr_estimate(eps, branches_g, branches_e, dt: float, kappa: float, gamma: fl
     sigma = 0.5 * (jnp.sqrt(stats["g"][1]) + jnp.sqrt(stats["e"][1]))
     snr = jnp.abs(stats["e"][0] - stats["g"][0]) / sigma
     white_fraction = 0.5 * (stats["g"][2] / stats["g"][1] + stats["e"][2] / stats["e"][1])
-    final_photons = {s: max(mom[1][-1] for _, _, mom in items) for s, items in mix.items()}
-    peak_photons = {s: max(jnp.max(mom[1]) for _, _, mom in items) for s, items in mix.items()}
+    final_photons = {s: jnp.max(jnp.stack([mom[1][-1] for _, _, mom in items])) for s, items in mix.items()}
+    mean_final = {s: sum(p * mom[1][-1] for p, _, mom in items) / sum(p for p, _, _ in items)
+                  for s, items in mix.items()}
+    peak_photons = {s: jnp.max(jnp.stack([jnp.max(mom[1]) for _, _, mom in items])) for s, items in mix.items()}
     return {"snr": snr, "white_fraction": white_fraction, "final_photons_g": final_photons["g"],
-            "final_photons_e": final_photons["e"], "peak_photons": jnp.maximum(peak_photons["g"], peak_photons["e"])}
+            "final_photons_e": final_photons["e"], "mean_final_photons_g": mean_final["g"],
+            "mean_final_photons_e": mean_final["e"],
+            "peak_photons": jnp.maximum(peak_photons["g"], peak_photons["e"])}
 
 
-def _resonator_drive(schedule, stage: str, dt: float):
-    """(t_mid, eps, block) of the resonator line's tones over the stage block: eps = b*/2 with
-    b the complex baseband of the tones taken at the bare w_r (block-local time)."""
+def dressed_transition_rates(device, qubit: str, levels: tuple[int, int] | None = None, photons: int = 1):
+    """(down, up): arrays of shape (N_q, 2) with the rate (1/ns) out of dressed |s, n> into
+    the dressed states of transmon level s - 1 (down) and s + 1 (up), any photon number, as
+    a + b n: sum over the collapse operators L of Eq. (3) of |<m|L|s,n>|^2, evaluated at
+    n = 0 and n = `photons`. The bare-operator dissipators act on the photon admixture of the
+    dressed states ("dressed dephasing"): on the paper device |f,0> decays to e at 2.1e-3 /ns
+    (9x its bare T1 rate) and every photon adds 0.85e-3 /ns, and each photon excites g -> e at
+    3.1e-4 /ns and f -> level 3 at 1.8e-3 /ns. Linear in n to a few % up to 3 photons."""
+    from ..physics.spectrum import dressed_spectrum
+    from ..simulation.operators import build_model, collapse_operators
+
+    spec = dressed_spectrum(device, qubit, levels)
+    ops = collapse_operators(build_model(device, qubit, spec.levels))
+    level_of = np.array([lab[0] for lab in spec.labels])
+    nq = spec.levels[0]
+
+    def rate(s_level, n, target):
+        if not 0 <= target < nq:
+            return 0.0
+        v = spec.vectors[:, spec.index(s_level, n)]
+        into = spec.vectors[:, level_of == target]
+        return sum(float(np.sum(np.abs(into.conj().T @ (op @ v)) ** 2)) for op in ops)
+
+    out = []
+    for step in (-1, 1):
+        table = np.zeros((nq, 2))
+        for s_level in range(nq):
+            r0, r1 = rate(s_level, 0, s_level + step), rate(s_level, photons, s_level + step)
+            table[s_level] = (r0, (r1 - r0) / photons)
+        out.append(table)
+    return out[0], out[1]
+
+
+def transition_branches(phys, tau, levels_before: int, parent: int, t_switch: float, bins: int, drive,
+                        probability: float = 1.0):
+    """Branches of a prepared state whose transmon level is `levels_before` until t_switch
+    (ns) and `parent` after, with one transition (to parent - 1 or parent + 1, at the dressed
+    rates a + b n(t) of `phys`, n(t) the parent branch's own mean photon number) at a time in
+    one of `bins` equal intervals of [t_switch, T] (the switch at each interval's middle), or
+    none. `drive[s]` is the resonator drive with the transmon in level s on the uniform grid
+    `tau` of midpoints (numpy or jax). Returns the parent branch first."""
+    xp = np if isinstance(drive, np.ndarray) else _jnp()
+    tau = np.asarray(tau)
+    dt = float(tau[1] - tau[0])
+    idx = np.arange(tau.shape[0])
+    det = np.asarray(phys.detuning)
+
+    def branch(p, lv):
+        return Branch(p, det[lv], drive[lv, idx])
+
+    base = np.where(tau < t_switch, levels_before, parent)
+    channels = [(lv, r) for lv, r in ((parent - 1, phys.down[parent]), (parent + 1, phys.up[parent]))
+                if 0 <= lv < len(det) and (r[0] > 0 or r[1] > 0)]
+    if bins <= 0 or not channels:
+        return [branch(probability, base)]
+    _, n, _ = pointer_moments(drive[base, idx], det[base], dt, phys.kappa, phys.gamma)
+    after = (tau >= t_switch).astype(float)
+    rates = [after * (r[0] + r[1] * n) for _, r in channels]
+    total = sum(rates)
+    survive = xp.exp(-xp.cumsum(total) * dt)  # at the end of each step
+    edges = np.linspace(t_switch, float(tau[-1]) + 0.5 * dt, bins + 1)
+    k_edges = np.searchsorted(tau, edges)  # steps whose midpoint lies in each interval
+    out = [branch(probability * survive[-1], base)]
+    for k in range(bins):
+        lo, hi = int(k_edges[k]), int(k_edges[k + 1])
+        if hi <= lo:
+            continue
+        jumped = (survive[lo - 1] if lo > 0 else 1.0) - survive[hi - 1]
+        share = xp.sum(total[lo:hi])
+        t_mid = 0.5 * (edges[k] + edges[k + 1])
+        for (target, _), r in zip(channels, rates):
+            lv = np.where(tau < t_switch, levels_before, np.where(tau < t_mid, parent, target))
+            out.append(branch(probability * jumped * xp.sum(r[lo:hi]) / xp.maximum(share, 1e-300), lv))
+    return out
+
+
+def _tones(device, qubit: str, pulses, duration: float, dt: float):
+    """(t_mid, resonator drive eps = b*/2 with b the complex baseband of the resonator line's
+    tones at the bare w_r, [(frequency GHz, baseband b*/2) of each transmon-line tone other
+    than the shelving pulse]) of a block of `pulses` lasting `duration` ns (block-local time)."""
     from ..pulses.tones import baseband_from_packed, pack_pulses
 
-    block = next(b for b in schedule.timed.blocks if b.name == stage)
-    line = schedule.line_for("resonator").name
-    w_r = schedule.device.qubit(schedule.timed.qubit).resonator.omega
-    n = int(round(block.duration / dt))
+    q = device.qubit(qubit)
+    ro, xy = q.line_for("resonator")[0], q.line_for("transmon")[0]
+    n = int(round(duration / dt))
     tau = (np.arange(n) + 0.5) * dt
-    packed = pack_pulses((0.0, block.duration, p) for p in block.pulses if p.line == line)
-    return tau, 0.5 * np.conj(baseband_from_packed(tau, packed, w_r)), block
+
+    def drive(tones):
+        packed = pack_pulses((0.0, duration, p) for p in tones)
+        return 0.5 * np.conj(baseband_from_packed(tau, packed, q.resonator.omega))
+
+    eps = drive([p for p in pulses if p.line == ro])
+    transmon = [(p.frequency, drive([p])) for p in pulses if p.line == xy and p.label != "shelve_ef"]
+    return tau, eps, transmon
+
+
+#: Transmon levels the estimate follows: g, e, f and the level above f (reached by
+#: measurement-induced excitation of the shelved state).
+ESTIMATE_LEVELS = 4
+
+
+@dataclass(frozen=True)
+class ReadoutPhysics:
+    """What the estimate needs of a device (rad/ns, 1/ns): bare w_r, resonator kappa and
+    gamma, coupling g, the dressed resonator detuning D_s for transmon levels s < 4, their
+    transition rates down[s], up[s] = (a, b) for a + b n (`dressed_transition_rates`), and
+    the polarisability (ns) of each level at a frequency (GHz)."""
+
+    w_r: float
+    kappa: float
+    gamma: float
+    g: float
+    detuning: np.ndarray
+    down: np.ndarray
+    up: np.ndarray
+    device: object
+    qubit: str
+
+    @classmethod
+    def of(cls, device, qubit: str) -> "ReadoutPhysics":
+        from ..conventions import TWO_PI
+        from ..physics.spectrum import dressed_spectrum
+
+        q = device.qubit(qubit)
+        spec = dressed_spectrum(device, qubit)
+        top = min(ESTIMATE_LEVELS, spec.levels[0])
+        det = np.array([TWO_PI * spec.frequency((s, 1), (s, 0)) - q.resonator.omega for s in range(top)])
+        down, up = dressed_transition_rates(device, qubit)
+        up = up[:top].copy()
+        up[top - 1] = 0.0  # no level above the last one followed
+        return cls(q.resonator.omega, q.resonator.kappa, q.resonator.gamma, q.g, det, down[:top], up, device, qubit)
+
+    @property
+    def levels(self) -> int:
+        return int(self.detuning.shape[0])
+
+    def polarisability(self, level: int, frequency, xp=np):
+        from ..calibration.conditional import polarisability
+
+        return polarisability(self.device, self.qubit, level, frequency, xp=xp)
+
+
+def readout_branches(phys: ReadoutPhysics, tau, eps, transmon, shelve_time: float | None, *,
+                     shelved_fraction: float = 1.0, decay_bins: int = 12):
+    """(branches_g, branches_e) of a readout window on the grid `tau` (ns): resonator drive
+    eps (complex, rad/ns), transmon-line tones `transmon` = [(frequency GHz, b*/2 of the tone
+    at w_r)] (frequencies may be traced), shelving to f at `shelve_time` (None: no shelving)
+    with `shelved_fraction`. Each prepared level makes at most one transition up or down, at
+    the dressed rates with its own photon number, in `decay_bins` intervals (0: none). The
+    drives may be jax arrays (the optimiser's cost traces through this)."""
+    xp = np if isinstance(eps, np.ndarray) else _jnp()
+    drive = xp.stack([eps - phys.g * sum(phys.polarisability(s, f, xp=xp) * b for f, b in transmon)
+                      for s in range(phys.levels)])
+    if shelve_time is not None:
+        branches_e = transition_branches(phys, tau, 1, 2, shelve_time, decay_bins, drive, shelved_fraction)
+        if shelved_fraction < 1.0:
+            branches_e += transition_branches(phys, tau, 1, 1, 0.0, decay_bins, drive, 1.0 - shelved_fraction)
+    else:
+        branches_e = transition_branches(phys, tau, 1, 1, 0.0, decay_bins, drive)
+    return transition_branches(phys, tau, 0, 0, 0.0, decay_bins, drive), branches_e
+
+
+def estimate_pulses_snr(device, qubit: str, pulses, duration: float, *, eta: float = 1.0, dt: float = 0.25,
+                        shelved_fraction: float = 1.0, decay_bins: int = 12, phys: ReadoutPhysics | None = None) -> dict:
+    """SNR estimate of a readout window of `pulses` (PulseEvents, block-local times, ns) on
+    `qubit` of `device` (see module docstring and `estimate_schedule_snr`). Returns floats."""
+    import jax
+
+    jax.config.update("jax_enable_x64", True)
+    tau, eps, transmon = _tones(device, qubit, pulses, duration, dt)
+    phys = phys or ReadoutPhysics.of(device, qubit)
+    shelve = [p for p in pulses if p.label == "shelve_ef"]
+    t_switch = 0.5 * (shelve[0].envelope.t0 + shelve[0].envelope.t1) if shelve else None
+    bg, be = readout_branches(phys, tau, eps, transmon, t_switch, decay_bins=decay_bins,
+                              shelved_fraction=float(shelved_fraction))
+    out = snr_estimate(eps, bg, be, dt, phys.kappa, phys.gamma, eta)
+    return {k: float(v) for k, v in out.items()}
 
 
 def estimate_schedule_snr(schedule, *, stage: str = "readout_reset", eta: float = 1.0, dt: float = 0.25,
-                          shelved_fraction: float | None = None) -> dict:
+                          shelved_fraction: float | None = None, decay_bins: int = 12) -> dict:
     """SNR estimate of a compiled schedule's readout window (see module docstring).
 
-    The prepared e state is one branch (e throughout) or, when the block has a `shelve_ef`
-    tone, two: shelved to f at the middle of that tone with probability `shelved_fraction`
-    (default 1), and left in e. Dressed frequencies from the spec's truncation."""
-    import jax
-
-    from ..conventions import TWO_PI
-    from ..physics.spectrum import transitions
-
-    jax.config.update("jax_enable_x64", True)
-    tau, eps, block = _resonator_drive(schedule, stage, dt)
-    xy = schedule.line_for("transmon").name
-    other = [p.label for p in block.pulses if p.line == xy and p.label != "shelve_ef"]
-    if other:
-        raise ValueError(f"estimate_schedule_snr: transmon-line tones {other} drive the resonator through the "
-                         "coupling, which this model does not include; use the SME checker (run_readout)")
-    dev = schedule.device
-    q = dev.qubit(schedule.timed.qubit)
-    tr = transitions(dev, schedule.timed.qubit)
-    w_r = q.resonator.omega
-
-    def det(f):
-        return np.full(tau.shape, TWO_PI * f - w_r)
-
-    shelve = [p for p in block.pulses if p.label == "shelve_ef"]
-    branches_e = [Branch(1.0, det(tr.resonator_e))]
-    if shelve:
-        p_f = 1.0 if shelved_fraction is None else float(shelved_fraction)
-        t_switch = 0.5 * (shelve[0].envelope.t0 + shelve[0].envelope.t1)
-        switched = np.where(tau < t_switch, TWO_PI * tr.resonator_e - w_r, TWO_PI * tr.resonator_f - w_r)
-        branches_e = [Branch(p_f, switched), Branch(1.0 - p_f, det(tr.resonator_e))]
-        branches_e = [b for b in branches_e if b.probability > 0.0]
-    out = snr_estimate(eps, [Branch(1.0, det(tr.resonator_g))], branches_e, dt, q.resonator.kappa,
-                       q.resonator.gamma, eta)
-    return {k: float(v) for k, v in out.items()}
+    The prepared e state is shelved to f at the middle of a `shelve_ef` tone with probability
+    `shelved_fraction` (default 1), if the block has one; the bright level (f if shelved, else
+    e) decays at its dressed rate (`decay_bins` 0: no decay). Transmon-line tones drive the
+    resonator through the polarisability of each level. Dressed frequencies and rates from
+    the spec's truncation. Returns floats: snr, white_fraction, photon numbers."""
+    block = next(b for b in schedule.timed.blocks if b.name == stage)
+    return estimate_pulses_snr(schedule.device, schedule.timed.qubit, block.pulses, block.duration, eta=eta, dt=dt,
+                               shelved_fraction=1.0 if shelved_fraction is None else shelved_fraction,
+                               decay_bins=decay_bins)

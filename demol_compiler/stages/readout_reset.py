@@ -33,7 +33,7 @@ from .common import flat_top_tone
 from ..pulses.envelopes import flat_top_erf
 
 OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g", "shelve", "shelve_duration", "min_snr",
-           "conditional_drive", "conditional_frequency")
+           "conditional_drive", "conditional_frequency", "optimise", "reset_weight")
 #: Steady-state photon number of the QR tone and the fraction of the window it is on. The
 #: resonator dephasing of Table 1 makes qubit transitions grow with the photon number (g -> e
 #: 1.6 / 3.0 / 4.3 % at 2 / 4 / 6 photons, QR on for half the window), so the reset fidelity
@@ -41,13 +41,30 @@ OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g", "shelve",
 #: (4, 0.6) gave F_g/F_e 0.889/0.799 and d_max 0.42; (6, 0.5) gives 0.923/0.835 at d_max 0.41.
 DEFAULT_PHOTONS = 6.0
 DEFAULT_READOUT_FRACTION = 0.5
-#: Transmon tone of the conditional-displacement readout (rad/ns; 0 selects the dispersive
-#: design) and the windows (ns) of the two designs. Lab-frame scan at 5 x 15 from |g,0> and
-#: |f,0> (benchmarks/conditional_displacement.py): 1 / 2 / 3 / 4 rad/ns give a pointer
+#: Transmon tone of the conditional-displacement readout on the paper device (rad/ns; the
+#: option conditional_drive 0 selects the dispersive design). Lab-frame scan at 5 x 15 from
+#: |g,0> and |f,0> (benchmarks/conditional_displacement.py): 1 / 2 / 3 / 4 rad/ns give a pointer
 #: separation of 0.41 / 0.81 / 1.06 / 1.01 and leak 0.9 / 3.2 / 17 / 22 % of f into the third
 #: excited level; 2 rad/ns is the strongest tone before the leakage runs away.
-DEFAULT_CONDITIONAL_DRIVE = 2.0
+PAPER_CONDITIONAL_DRIVE = 2.0
+#: Another device's default drive keeps the ratio of the tone's f -> level-3 Rabi coupling
+#: sqrt(3) E to that transition's detuning from the tone (bare Duffing) that 2 rad/ns has on
+#: the paper device (f_q 7.86, anharmonicity -0.264, tone 6.0057 GHz): 0.4157.
+LINEAR_DRIVE_RATIO = PAPER_CONDITIONAL_DRIVE * math.sqrt(3.0) / (TWO_PI * (7.86 - 2 * 0.264 - 6.005715210263847))
+
+
+def default_conditional_drive(qubit, transitions) -> float:
+    """Transmon-tone amplitude (rad/ns) of the conditional readout derived from the device's
+    own spectrum: LINEAR_DRIVE_RATIO |w_fh - w_d| / sqrt(3) at the g/f midpoint w_d, capped at
+    half the transmon line's full scale. 2.00 rad/ns on the paper device."""
+    w_fh = qubit.transmon.omega + 2.0 * qubit.transmon.delta
+    w_d = TWO_PI * 0.5 * (transitions.resonator_g + transitions.resonator_f)
+    amplitude = LINEAR_DRIVE_RATIO * abs(w_fh - w_d) / math.sqrt(3.0)
+    cap = 0.5 * qubit.lines[qubit.line_for("transmon")[0]].full_scale
+    return round(min(amplitude, cap), 2)
 DEFAULT_DURATION = {"conditional": 200.0, "dispersive": 100.0}
+#: Version of the optimal-control step of the calibration (part of the calibration key).
+CONTROL_VERSION = 1
 #: The ef pi pulse: a flat-top erf tone of this length (ns) and rise time at the start of the window.
 DEFAULT_SHELVE_DURATION = 24.0
 SHELVE_RISE = 2.0
@@ -136,7 +153,7 @@ def _flag(value: float, name: str) -> bool:
 
 
 def build(ctx) -> StageBlock:
-    conditional = ctx.option("conditional_drive", DEFAULT_CONDITIONAL_DRIVE) > 0.0
+    conditional = ctx.option("conditional_drive", 1.0) > 0.0
     window = ctx.option("duration", DEFAULT_DURATION["conditional" if conditional else "dispersive"])
     if ctx.option("min_snr", None) is not None:
         record = select_measured(ctx)
@@ -158,25 +175,43 @@ def build(ctx) -> StageBlock:
 
 
 def build_conditional(ctx, window: float):
-    """Shelving + qubit-state-dependent displacement (calibration/conditional.py): from the
-    store when calibrated (`demol calibrate`, or compile --calibrate: about 30 s), else the
-    quick design with the analytic cancel tone."""
+    """Shelving + qubit-state-dependent displacement (calibration/conditional.py). Calibrated
+    (`demol calibrate`, or compile --calibrate; about 1 min on 2 cores): the cancel tone by
+    linear response, then, with option `optimise` 1 (default), L-BFGS-B of C_I on the SNR
+    estimate (calibration/readout_control.py; `reset_weight` and `w_g` weigh the resonator
+    reset against the readout). Uncalibrated: the quick design with the analytic cancel tone."""
     from ..calibration.conditional import design_conditional_readout
 
-    amplitude = ctx.option("conditional_drive", DEFAULT_CONDITIONAL_DRIVE)
+    amplitude = ctx.option("conditional_drive", None)
+    amplitude = default_conditional_drive(ctx.qubit, ctx.transitions) if amplitude is None else amplitude
     frequency = ctx.option("conditional_frequency", None)
     t_rise = ctx.option("t_rise", 4.0)
     shelve = _flag(ctx.option("shelve", 1.0), "shelve")
     shelve_duration = ctx.option("shelve_duration", DEFAULT_SHELVE_DURATION)
+    optimise = _flag(ctx.option("optimise", 1.0), "optimise")
+    w_g = ctx.option("w_g", 0.5)
+    reset_weight = ctx.option("reset_weight", 1.0)
     pulse = shelve_tone(ctx.line_name("transmon"), ctx.transitions, shelve_duration) if shelve else None
     start = (2.0 / 3.0) * shelve_duration if shelve else 0.0
 
     def make(calibrate: bool = True):
-        return design_conditional_readout(ctx.device, ctx.qubit_name, ctx.transitions, window=window,
-                                          amplitude=amplitude, frequency=frequency, t_rise=t_rise, start=start,
-                                          shelve_pulse=pulse, calibrate=calibrate)
+        pulses, info = design_conditional_readout(ctx.device, ctx.qubit_name, ctx.transitions, window=window,
+                                                  amplitude=amplitude, frequency=frequency, t_rise=t_rise,
+                                                  start=start, shelve_pulse=pulse, calibrate=calibrate)
+        if not (calibrate and optimise):
+            return pulses, info
+        from ..calibration.readout_control import initial_tones, optimise_readout
 
-    stored = ctx.calibrated(make, window, {"t_rise": t_rise})
+        initial = initial_tones(pulses, ctx.transitions, ctx.line_name("resonator"), window, t_rise=t_rise)
+        pulses, control = optimise_readout(ctx.device, ctx.qubit_name, initial, window, w_g=w_g,
+                                           reset_weight=reset_weight, drive_max=max(amplitude, 1e-9),
+                                           progress=ctx.progress)
+        return pulses, {**info, "control": control}
+
+    params = {"t_rise": t_rise}
+    if optimise:
+        params["control"] = CONTROL_VERSION
+    stored = ctx.calibrated(make, window, params)
     return stored if stored is not None else make(calibrate=False)[0]
 
 
