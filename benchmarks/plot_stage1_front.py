@@ -18,7 +18,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 def label(options: dict) -> str:
     if options.get("conditional_drive", 2.0) > 0:
-        return f"conditional {options.get('conditional_drive', 2.0):g} rad/ns, {options.get('duration', 200.0):g} ns"
+        kind = "optimised" if options.get("optimise", 1.0) else "conditional"
+        return f"{kind} {options.get('conditional_drive', 2.0):g} rad/ns, {options.get('duration', 200.0):g} ns"
     shelve = "shelved" if options.get("shelve", 1.0) else "g/e"
     return f"dispersive {shelve}, {options.get('photons', 6.0):g} photons"
 

@@ -122,35 +122,37 @@ def snr_estimate(eps, branches_g, branches_e, dt: float, kappa: float, gamma: fl
     Returns a dict of jax scalars: snr, white_fraction (white noise share of Var S, mean of
     the two states), photon numbers at the end (largest branch: final_photons_s; branch
     mean: mean_final_photons_s) and the peak over branches and time. jax-differentiable in eps."""
+    import jax
     import jax.numpy as jnp
 
+    moments = jax.vmap(pointer_moments, in_axes=(0, 0, None, None, None))
+    statistics = jax.vmap(signal_statistics, in_axes=(None, 0, 0, None, None, None, None))
+
     def mixture(branches, drive):
-        return [(b.probability, b.detuning,
-                 pointer_moments(drive if b.drive is None else b.drive, b.detuning, dt, kappa, gamma))
-                for b in branches]
+        """(normalised probabilities (B,), detunings (B, N), moments (A, n, M) each (B, N)):
+        all branches of a state in one batch (one trace, whatever their number)."""
+        p = jnp.stack([jnp.asarray(b.probability, dtype=jnp.float64) for b in branches])
+        det = jnp.stack([jnp.asarray(b.detuning, dtype=jnp.float64) for b in branches])
+        drv = jnp.stack([jnp.asarray(drive if b.drive is None else b.drive, dtype=jnp.complex128) for b in branches])
+        return p / jnp.sum(p), det, moments(drv, det, dt, kappa, gamma)
 
     mix = {"g": mixture(branches_g, eps), "e": mixture(branches_e, eps if eps_e is None else eps_e)}
-    mean_a = {s: sum(p * mom[0] for p, _, mom in mix[s]) / sum(p for p, _, _ in mix[s]) for s in mix}
+    mean_a = {s: jnp.tensordot(p, mom[0], axes=1) for s, (p, _, mom) in mix.items()}
     w = jnp.sqrt(eta * kappa) * (mean_a["e"] - mean_a["g"])
     stats = {}
-    for s, items in mix.items():
-        total = sum(p for p, _, _ in items)
-        parts = [(p / total, signal_statistics(w, mom, d, dt, kappa, gamma, eta)) for p, d, mom in items]
-        mean = sum(p * st[0] for p, st in parts)
-        second = sum(p * (st[1] + st[0] ** 2) for p, st in parts)
-        white = sum(p * st[2] for p, st in parts)
-        stats[s] = (mean, second - mean**2, white)
+    for s, (p, det, mom) in mix.items():
+        mean_b, var_b, white_b = statistics(w, mom, det, dt, kappa, gamma, eta)
+        mean = jnp.sum(p * mean_b)
+        stats[s] = (mean, jnp.sum(p * (var_b + mean_b**2)) - mean**2, jnp.sum(p * white_b))
     sigma = 0.5 * (jnp.sqrt(stats["g"][1]) + jnp.sqrt(stats["e"][1]))
     snr = jnp.abs(stats["e"][0] - stats["g"][0]) / sigma
     white_fraction = 0.5 * (stats["g"][2] / stats["g"][1] + stats["e"][2] / stats["e"][1])
-    final_photons = {s: jnp.max(jnp.stack([mom[1][-1] for _, _, mom in items])) for s, items in mix.items()}
-    mean_final = {s: sum(p * mom[1][-1] for p, _, mom in items) / sum(p for p, _, _ in items)
-                  for s, items in mix.items()}
-    peak_photons = {s: jnp.max(jnp.stack([jnp.max(mom[1]) for _, _, mom in items])) for s, items in mix.items()}
-    return {"snr": snr, "white_fraction": white_fraction, "final_photons_g": final_photons["g"],
-            "final_photons_e": final_photons["e"], "mean_final_photons_g": mean_final["g"],
-            "mean_final_photons_e": mean_final["e"],
-            "peak_photons": jnp.maximum(peak_photons["g"], peak_photons["e"])}
+    photons = {s: mom[1] for s, (_, _, mom) in mix.items()}
+    return {"snr": snr, "white_fraction": white_fraction,
+            "final_photons_g": jnp.max(photons["g"][:, -1]), "final_photons_e": jnp.max(photons["e"][:, -1]),
+            "mean_final_photons_g": jnp.sum(mix["g"][0] * photons["g"][:, -1]),
+            "mean_final_photons_e": jnp.sum(mix["e"][0] * photons["e"][:, -1]),
+            "peak_photons": jnp.maximum(jnp.max(photons["g"]), jnp.max(photons["e"]))}
 
 
 def dressed_transition_rates(device, qubit: str, levels: tuple[int, int] | None = None, photons: int = 1):
