@@ -208,6 +208,7 @@ class SSEIntegrator:
         extra_diag: np.ndarray | None = None,
         store_states: bool = False,
         milstein: bool = True,
+        backend: str = "auto",
     ):
         self.model, self.grid, self.measurement = model, grid, measurement
         self.store_states = store_states
@@ -382,6 +383,34 @@ class SSEIntegrator:
             om_r_np[idx].reshape(grid.n_bins, n_sub, 3),
         )
         self._coeffs = tuple(jnp.asarray(c) for c in coeffs)
+        self.backend = _choose_backend(backend, store_states or extra_diag is not None)
+        if self.backend == "numba":
+            from .sse_fused import KINDS
+
+            self._fused = dict(
+                cq=np.ascontiguousarray(ph_q), cr=np.ascontiguousarray(ph_r),
+                om_q=np.ascontiguousarray(om_q_np[idx]), om_r=np.ascontiguousarray(om_r_np[idx]),
+                sr=sr, half_k=np.ascontiguousarray(0.5 * (kap_tot * nrv + k_jump)), k_jump=np.ascontiguousarray(k_jump),
+                chan_diag=np.ascontiguousarray(np.stack([r * d for r, _, d in chans]) if chans else np.zeros((0, nq, nr))),
+                chan_kind=np.array([KINDS[k] for _, k, _ in chans], dtype=np.int64),
+                g=float(g), h=float(h), n_sub=int(n_sub), s_mon=complex(s_mon), s_un=float(s_un), hetero=bool(hetero),
+                milstein=bool(milstein), ito=complex(ito), has_q=bool(has_q))
+
+        def draw_all(keys):
+            """The noise of `run_keys`, as arrays: normals (B, n_bins, n_sub, n_norm), uniforms
+            (B, n_bins, n_sub, 2) and first thresholds (B,) (same PRNG streams)."""
+            def per_key(k):
+                def per_bin(b):
+                    k1, k2 = jax.random.split(jax.random.fold_in(k, b))
+                    return jax.random.normal(k1, (n_sub, n_norm)), jax.random.uniform(k2, (n_sub, 2))
+
+                nrm, un = jax.vmap(per_bin)(jnp.arange(grid.n_bins))
+                thr = -jnp.log1p(-jax.random.uniform(jax.random.fold_in(k, _THRESHOLD_STREAM)))
+                return nrm, un, thr
+
+            return jax.vmap(per_key)(keys)
+
+        self._draw_all = jax.jit(draw_all)
 
         def shared_from(cf):
             cqr, cqi, prr, pri, oq, orr = cf
@@ -453,6 +482,15 @@ class SSEIntegrator:
         return Trajectories(rec, sig, psi, jumps, states)
 
     def run(self, psi0, keys) -> Trajectories:
+        if self.backend == "numba":
+            from .sse_fused import run_batch
+
+            normals, unis, thr0 = (np.asarray(x) for x in self._draw_all(jnp.asarray(keys)))
+            rec, sig, psi, jumps = run_batch(np.ascontiguousarray(np.asarray(psi0, dtype=np.complex128)), normals, unis,
+                                             thr0, **self._fused)
+            if not (np.all(np.isfinite(rec)) and np.all(np.isfinite(psi))):
+                raise FloatingPointError("SSE (numba): non-finite state; rerun with backend='jax'")
+            return Trajectories(rec, sig, psi, jumps, None)
         return self._wrap(self._run_keys(jnp.asarray(psi0), jnp.asarray(keys), self._coeffs))
 
     def run_with_noise(self, psi0, normals, uniforms=None, thresholds=None) -> Trajectories:
@@ -465,6 +503,25 @@ class SSEIntegrator:
         return self._wrap(
             self._run_noise(jnp.asarray(psi0), normals, jnp.asarray(uniforms), jnp.asarray(thresholds), self._coeffs)
         )
+
+
+def _choose_backend(backend: str, needs_jax: bool) -> str:
+    """'numba' (the fused kernel of sse_fused, when numba is installed), 'jax', or 'auto':
+    numba when available and the run needs nothing only the jax path has (stored states,
+    an extra diagonal term)."""
+    if backend not in ("auto", "numba", "jax"):
+        raise ValueError(f"SSE backend must be 'auto', 'numba' or 'jax', got {backend!r}")
+    if backend == "jax" or (backend == "auto" and needs_jax):
+        return "jax"
+    try:
+        import numba  # noqa: F401
+    except ImportError:
+        if backend == "numba":
+            raise ValueError("SSE backend 'numba' needs numba (pip install '.[fast]')") from None
+        return "jax"
+    if needs_jax:
+        raise ValueError("SSE backend 'numba' does not store states or take extra_diag; use backend='jax'")
+    return "numba"
 
 
 def trajectory_keys(seed: int, indices) -> jnp.ndarray:

@@ -1,0 +1,232 @@
+"""Fused CPU kernel (numba) of the SSE trajectory step of `readout.sse`: the same scheme
+(RK4 of the no-jump part, Milstein kick of the linear SSE, normalisation, waiting-time jumps
+with the trapezoid-integrated rate) and the same noise, drawn by jax from the same PRNG
+streams, so the same seeds give the same records as `SSEIntegrator`'s jax path to round-off
+(tests/test_readout_sse_fused.py).
+
+Why: XLA's CPU code runs every shifted complex term of the step as its own loop over the
+(N_q, N_r, B) state, about 25-30 us per trajectory and step at 5 x 25 (docs/readout.md). Here
+one trajectory is a 125-element complex vector in registers and cache, the step is four fused
+passes per right-hand side, and trajectories run in parallel over the cores (prange).
+Layout: psi is (N_q, N_r) complex128 per trajectory; time-only coefficients are precomputed
+per step (index 0: t_n, 1: t_n + h/2, 2: t_n + h). Units: ns, rad/ns.
+"""
+
+from __future__ import annotations
+
+import numba as nb
+import numpy as np
+
+__all__ = ["run_batch", "KINDS"]
+
+#: Jump-channel kinds, in the integer code the kernel takes.
+KINDS = {"aq": 0, "aqd": 1, "nq": 2, "ard": 3, "nr": 4}
+
+_JIT = dict(nogil=True, cache=True, fastmath=False)
+
+
+@nb.njit(**_JIT)
+def _deriv(psi, out, u, v, cq, cr, om_q, om_r, g, sr, half_k, has_q):
+    """out = (-i H_I - K/2) psi, H_I = X_r (g X_q + Omega_r) + Omega_q X_q; u, v scratch."""
+    nq, nr = psi.shape
+    for n in range(nq):
+        for m in range(nr):
+            x = 0j
+            if has_q:
+                if n + 1 < nq:
+                    x += cq[n] * psi[n + 1, m]
+                if n > 0:
+                    x += np.conj(cq[n - 1]) * psi[n - 1, m]
+            u[n, m] = x
+            v[n, m] = om_r * psi[n, m] + g * x
+    for n in range(nq):
+        for m in range(nr):
+            hv = 0j
+            if m + 1 < nr:
+                hv += sr[m] * cr * v[n, m + 1]
+            if m > 0:
+                hv += sr[m - 1] * np.conj(cr) * v[n, m - 1]
+            if has_q:
+                hv += om_q * u[n, m]
+            out[n, m] = -1j * hv - half_k[n, m] * psi[n, m]
+
+
+@nb.njit(**_JIT)
+def _lower_r(psi, out, sr):
+    nq, nr = psi.shape
+    for n in range(nq):
+        for m in range(nr):
+            out[n, m] = sr[m] * psi[n, m + 1] if m + 1 < nr else 0j
+
+
+@nb.njit(**_JIT)
+def _expect_lower_r(psi, sr):
+    nq, nr = psi.shape
+    acc = 0j
+    for n in range(nq):
+        for m in range(nr - 1):
+            acc += np.conj(psi[n, m]) * sr[m] * psi[n, m + 1]
+    return acc
+
+
+@nb.njit(**_JIT)
+def _norm2(psi):
+    acc = 0.0
+    nq, nr = psi.shape
+    for n in range(nq):
+        for m in range(nr):
+            x = psi[n, m]
+            acc += x.real * x.real + x.imag * x.imag
+    return acc
+
+
+@nb.njit(**_JIT)
+def _weighted(psi, diag):
+    acc = 0.0
+    nq, nr = psi.shape
+    for n in range(nq):
+        for m in range(nr):
+            x = psi[n, m]
+            acc += (x.real * x.real + x.imag * x.imag) * diag[n, m]
+    return acc
+
+
+@nb.njit(**_JIT)
+def _jump(psi, out, kind, cq_end, sr):
+    """out = L psi for jump kind (KINDS), unnormalised."""
+    nq, nr = psi.shape
+    for n in range(nq):
+        for m in range(nr):
+            if kind == 0:  # a_q (phase-weighted)
+                y = cq_end[n] * psi[n + 1, m] if n + 1 < nq else 0j
+            elif kind == 1:  # a_q^dag
+                y = np.conj(cq_end[n - 1]) * psi[n - 1, m] if n > 0 else 0j
+            elif kind == 2:  # n_q
+                y = n * psi[n, m]
+            elif kind == 3:  # a_r^dag (record frame)
+                y = sr[m - 1] * psi[n, m - 1] if m > 0 else 0j
+            else:  # n_r
+                y = m * psi[n, m]
+            out[n, m] = y
+
+
+@nb.njit(parallel=True, **_JIT)
+def run_batch(psi0, normals, unis, thr0, cq, cr, om_q, om_r, sr, half_k, k_jump, chan_diag, chan_kind,
+              g, h, n_sub, s_mon, s_un, hetero, milstein, ito, has_q):
+    """Trajectories b = 0..B-1 from psi0[b] ((N_q, N_r), normalised here) with noise
+    normals[b] (n_bins, n_sub, n_norm), unis[b] (n_bins, n_sub, 2) and first jump threshold
+    thr0[b]; cq (n_steps, 3, N_q) complex, cr (n_steps, 3) complex, om_q/om_r (n_steps, 3).
+    Returns (records (B, n_bins) complex: sum of dJ per bin, signal (B, n_bins): sum of
+    sqrt(eta kappa) <a> h per bin (heterodyne; homodyne: the real quadrature), final psi,
+    jump counts)."""
+    nb_traj = psi0.shape[0]
+    nq, nr = psi0.shape[1], psi0.shape[2]
+    n_bins = normals.shape[1]
+    n_chan = chan_kind.shape[0]
+    records = np.zeros((nb_traj, n_bins), np.complex128)
+    signal = np.zeros((nb_traj, n_bins), np.complex128)
+    final = np.zeros((nb_traj, nq, nr), np.complex128)
+    jumps = np.zeros(nb_traj, np.int64)
+    sqh = np.sqrt(0.5 * h)
+    sqrt_h = np.sqrt(h)
+    col = 2 if hetero else 1
+    s_re, s_im = s_mon.real, s_mon.imag
+    for b in nb.prange(nb_traj):
+        psi = psi0[b].copy()
+        psi /= np.sqrt(_norm2(psi))
+        k1 = np.empty_like(psi)
+        k2 = np.empty_like(psi)
+        k3 = np.empty_like(psi)
+        k4 = np.empty_like(psi)
+        tmp = np.empty_like(psi)
+        u = np.empty_like(psi)
+        v = np.empty_like(psi)
+        apsi = np.empty_like(psi)
+        a2 = np.empty_like(psi)
+        cand = np.empty_like(psi)
+        weights = np.empty(max(n_chan, 1))
+        size = nq * nr
+        pf, k1f, k2f, k3f, k4f = psi.reshape(size), k1.reshape(size), k2.reshape(size), k3.reshape(size), k4.reshape(size)
+        tf, af, a2f = tmp.reshape(size), apsi.reshape(size), a2.reshape(size)
+        lam = 0.0
+        thr = thr0[b]
+        rate_prev = _weighted(psi, k_jump) if n_chan > 0 else 0.0
+        count = 0
+        step = 0
+        for kbin in range(n_bins):
+            rec = 0j
+            sig_acc = 0j
+            for j in range(n_sub):
+                cqs = cq[step]
+                crs = cr[step]
+                oq = om_q[step]
+                orr = om_r[step]
+                _deriv(psi, k1, u, v, cqs[0], crs[0], oq[0], orr[0], g, sr, half_k, has_q)
+                for i in range(size):
+                    tf[i] = pf[i] + 0.5 * h * k1f[i]
+                _deriv(tmp, k2, u, v, cqs[1], crs[1], oq[1], orr[1], g, sr, half_k, has_q)
+                for i in range(size):
+                    tf[i] = pf[i] + 0.5 * h * k2f[i]
+                _deriv(tmp, k3, u, v, cqs[1], crs[1], oq[1], orr[1], g, sr, half_k, has_q)
+                for i in range(size):
+                    tf[i] = pf[i] + h * k3f[i]
+                _deriv(tmp, k4, u, v, cqs[2], crs[2], oq[2], orr[2], g, sr, half_k, has_q)
+                a_start = _expect_lower_r(psi, sr)
+                for i in range(size):
+                    tf[i] = pf[i] + (h / 6.0) * (k1f[i] + 2.0 * k2f[i] + 2.0 * k3f[i] + k4f[i])
+                _lower_r(tmp, apsi, sr)
+                al = 0.5 * (_expect_lower_r(tmp, sr) / _norm2(tmp) + a_start)
+                nrm = normals[b, kbin, j]
+                if hetero:
+                    sig = s_re * al
+                    dj = sig * h + sqh * (nrm[0] + 1j * nrm[1])
+                    dv = s_re * np.conj(dj)
+                else:
+                    sig = 2.0 * (s_re * al.real - s_im * al.imag) + 0j
+                    dj = sig.real * h + sqrt_h * nrm[0] + 0j
+                    dv = s_mon * dj.real
+                if s_un > 0.0:
+                    dz = s_un * al * h + sqh * (nrm[col] + 1j * nrm[col + 1])
+                    dv += s_un * np.conj(dz)
+                m2 = 0.5 * (dv * dv - ito)
+                if milstein:
+                    _lower_r(apsi, a2, sr)
+                    for i in range(size):
+                        pf[i] = tf[i] + dv * af[i] + m2 * a2f[i]
+                else:
+                    for i in range(size):
+                        pf[i] = tf[i] + dv * af[i]
+                inv = 1.0 / np.sqrt(_norm2(psi))
+                for i in range(size):
+                    pf[i] *= inv
+                if n_chan > 0:
+                    rate_new = _weighted(psi, k_jump)
+                    lam += 0.5 * h * (rate_prev + rate_new)
+                    if lam >= thr:
+                        total = 0.0
+                        for c in range(n_chan):
+                            total += _weighted(psi, chan_diag[c])
+                            weights[c] = total
+                        pick = 0
+                        for c in range(n_chan):
+                            if weights[c] < unis[b, kbin, j, 0] * weights[n_chan - 1]:
+                                pick += 1
+                        pick = min(pick, n_chan - 1)
+                        _jump(psi, cand, chan_kind[pick], cqs[2], sr)
+                        inv = 1.0 / np.sqrt(_norm2(cand))
+                        for i in range(size):
+                            pf[i] = cand.reshape(size)[i] * inv
+                        lam = 0.0
+                        thr = -np.log1p(-unis[b, kbin, j, 1])
+                        rate_prev = _weighted(psi, k_jump)
+                        count += 1
+                    else:
+                        rate_prev = rate_new
+                rec += dj
+                sig_acc += sig * h
+                step += 1
+            records[b, kbin] = rec
+            signal[b, kbin] = sig_acc
+        final[b] = psi
+        jumps[b] = count
+    return records, signal, final, jumps
