@@ -85,6 +85,8 @@ def main() -> None:
     p.add_argument("--windows", default="200,300,400,500")
     p.add_argument("--e-max", type=float, default=2.0)
     p.add_argument("--seeds", type=int, default=2)
+    p.add_argument("--first-seed", type=int, default=0)
+    p.add_argument("--maxiter", type=int, default=150)
     a = p.parse_args()
     from demol_compiler.model.device import load_device
 
@@ -94,11 +96,12 @@ def main() -> None:
         with open(a.out) as fh:
             done = {(r["window_ns"], r["e_max"], r["seed"]) for r in map(json.loads, fh)}
     for window in (float(w) for w in a.windows.split(",")):
-        for seed in range(a.seeds):
+        for seed in range(a.first_seed, a.first_seed + a.seeds):
             if (window, a.e_max, seed) in done:
                 continue
-            row = ceiling(device, window, a.e_max, seed)
-            row["command"] = f"python benchmarks/readout_ceiling.py --out {a.out} --windows {a.windows} --e-max {a.e_max} --seeds {a.seeds}"
+            row = ceiling(device, window, a.e_max, seed, maxiter=a.maxiter)
+            row["command"] = (f"python benchmarks/readout_ceiling.py --out {a.out} --windows {a.windows} --e-max {a.e_max} "
+                              f"--seeds {a.seeds} --first-seed {a.first_seed} --maxiter {a.maxiter}")
             with open(a.out, "a") as fh:
                 fh.write(json.dumps(row) + "\n")
             print(json.dumps(row), flush=True)

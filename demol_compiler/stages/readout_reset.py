@@ -203,9 +203,13 @@ def build_conditional(ctx, window: float):
         from ..calibration.readout_control import initial_tones, optimise_readout
 
         initial = initial_tones(pulses, ctx.transitions, ctx.line_name("resonator"), window, t_rise=t_rise)
+        # an interrupted calibration resumes from its checkpoint (removed once the record is saved)
+        checkpoint = ctx.store.directories[0] / f"readout_reset-{ctx.calibration_key(window, params)[:16]}.checkpoint"
+        checkpoint.parent.mkdir(parents=True, exist_ok=True)
         pulses, control = optimise_readout(ctx.device, ctx.qubit_name, initial, window, w_g=w_g,
                                            reset_weight=reset_weight, drive_max=max(amplitude, 1e-9),
-                                           progress=ctx.progress)
+                                           progress=ctx.progress, checkpoint=checkpoint)
+        checkpoint.unlink(missing_ok=True)
         return pulses, {**info, "control": control}
 
     params = {"t_rise": t_rise}
