@@ -195,7 +195,7 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     write_json(args.out, run.report, "verification report")
     r = run.report
     fid = ", ".join(f"{k}: {v:.4f}" for k, v in r["reset_fidelity"].items())
-    print(f"wrote {args.out}: {r['duration_ns']:.0f} ns, reset fidelity {fid}" + (" [fast mode]" if args.fast else ""))
+    print(f"wrote {args.out}: {r['duration_ns']:.0f} ns, reset fidelity {fid}" + (f" [fast mode, {r['levels'][0]} x {r['levels'][1]} levels]" if args.fast else ""))
     return 0
 
 
@@ -275,7 +275,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--also-eta", type=float, action="append", default=[], metavar="ETA",
                    help="one more SME readout at this efficiency (repeatable; each as long as the first)")
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--fast", action="store_true", help="reduced truncation for a quick look (labelled in the report)")
+    p.add_argument("--fast", action="store_true", help="fewer resonator levels (12; the transmon keeps the spec's) for a quick look, labelled in the report")
     p.add_argument("--plots", default=None, metavar="DIR", help="write PNG figures and report.html here")
     p.add_argument("--quiet", action="store_true")
     _add_backend_flag(p)

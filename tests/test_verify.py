@@ -98,3 +98,15 @@ def test_backend_flag_selects_the_solver_and_fails_clearly(verified, monkeypatch
     assert main(["simulate", str(path), "--levels", LEVELS, "--quiet", "--backend", "numba", "--out", str(bad)]) == 2
     assert "demol-compiler[fast]" in capsys.readouterr().err
     assert not bad.exists()
+
+
+def test_fast_mode_keeps_the_transmon_levels():
+    """--fast cuts only the resonator (to 12 levels): the transmon keeps the spec's levels,
+    whose truncation moved verified fidelities by whole percent on strongly driven devices."""
+    from demol_compiler.model.device import load_device
+    from demol_compiler.verification.verify import fast_levels
+
+    q = load_device("paper").qubit("q0")
+    assert fast_levels(q) == (q.transmon.levels, 12) == (5, 12)
+    small = q.model_copy(update={"resonator": q.resonator.model_copy(update={"levels": 8})})
+    assert fast_levels(small) == (5, 8)

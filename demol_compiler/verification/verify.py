@@ -27,10 +27,18 @@ from ..calibration.ensembles import RESIDUAL_F, superposition
 from ..model.schedule import SampledSchedule
 from ..pulses.reconstruction import shift_drive
 
-__all__ = ["FULL_INITIAL", "FAST_LEVELS", "VerifyRun", "verify_schedule", "simulate_schedule", "stage_checks"]
+__all__ = ["FULL_INITIAL", "FAST_RESONATOR_LEVELS", "fast_levels", "VerifyRun", "verify_schedule", "simulate_schedule", "stage_checks"]
 
 FULL_INITIAL = ("g", "e", "e+0.1f")
-FAST_LEVELS = (4, 12)
+#: Resonator levels of `--fast` (the transmon keeps the spec's levels: cutting them changed
+#: verified fidelities by whole percent on devices with strong sideband drives).
+FAST_RESONATOR_LEVELS = 12
+
+
+def fast_levels(qubit) -> tuple[int, int]:
+    """(N_q, N_r) of `demol verify --fast`: the spec's transmon levels, at most
+    FAST_RESONATOR_LEVELS resonator levels."""
+    return qubit.transmon.levels, min(FAST_RESONATOR_LEVELS, qubit.resonator.levels)
 OBSERVE_EVERY = 1.0  # ns, also the default of `demol simulate`
 STAGE_I_OBSERVE = 0.25  # ns
 
@@ -155,9 +163,9 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
     from ..simulation import build_model
 
     wall = time.perf_counter()
-    if fast and levels is None:
-        levels = FAST_LEVELS
     q = schedule.device.qubit(schedule.timed.qubit)
+    if fast and levels is None:
+        levels = fast_levels(q)
     levels = tuple(levels or (q.transmon.levels, q.resonator.levels))
     model = build_model(schedule.device, schedule.timed.qubit, levels)
     # The full run, the stage-alone checks and the SME readout are independent: they run
@@ -202,7 +210,8 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
         "simulator_backend": full.backend,
         "speedup_vs_passive": None if math.isinf(passive) else float(passive / schedule.duration),
         "passive_decay_time_ns": None if math.isinf(passive) else float(passive),
-        "mode": "fast (reduced truncation: a quick look, not the reported fidelity)" if fast else "full",
+        "mode": (f"fast (resonator truncated to {levels[1]} of the spec's {q.resonator.levels} levels, transmon "
+                 f"{levels[0]} of {q.transmon.levels}: a quick look, not the reported fidelity)") if fast else "full",
         "fast": bool(fast),
         "model": "lab frame, no RWA, drives rebuilt from the sampled I/Q by the schedule's reconstruction rule",
         "reconstruction": schedule.reconstruction,
