@@ -1,11 +1,17 @@
 """`demol` command line: thin wrappers that parse, call the API and print.
 
-User errors print one line `demol: error: ...` on stderr and exit with status 2."""
+User errors print one line `demol: error: ...` on stderr and exit with status 2, before any
+long work: arguments and output paths are checked first. Ctrl-C ends any command within a
+moment with status 130 (outputs are written only at the end, atomically, so nothing partial
+is left); a closed pipe (`demol show ... | head`) ends quietly."""
 
 from __future__ import annotations
 
 import argparse
+import os
+import signal
 import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -13,6 +19,75 @@ from . import __version__
 from .errors import DemolError
 
 __all__ = ["main"]
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with the CLI's one-line error format (usage stays in --help)."""
+
+    def error(self, message: str):  # noqa: D102 - argparse API
+        print(f"demol: error: {self.prog}: {message}", file=sys.stderr)
+        raise SystemExit(2)
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value > 0.0:
+        raise argparse.ArgumentTypeError(f"must be positive, got {text}")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not value >= 0.0:
+        raise argparse.ArgumentTypeError(f"must not be negative, got {text}")
+    return value
+
+
+def _efficiency(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not 0.0 < value <= 1.0:
+        raise argparse.ArgumentTypeError(f"a measurement efficiency lies in (0, 1], got {text}")
+    return value
+
+
+def _shots(minimum_zero: bool):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if not (value >= 8 or (minimum_zero and value == 0)):
+            raise argparse.ArgumentTypeError(
+                f"need at least 8 (4 per state for cross-fitted weights){' or 0 to skip the readout' if minimum_zero else ''}, got {value}")
+        return value
+
+    return parse
+
+
+def _check_output(path: str | None, what: str, suffixes: tuple[str, ...] | None = None) -> None:
+    """Fail before any work when `path` cannot be written: missing folder, a folder in its
+    place, or (with `suffixes`) a file type the command cannot write."""
+    if path is None:
+        return
+    p = Path(path)
+    if suffixes is not None and p.suffix.lower() not in suffixes:
+        raise DemolError(f"{what} {path}: expected a {' or '.join(suffixes)} file")
+    parent = p.parent if str(p.parent) else Path(".")
+    if not parent.is_dir():
+        raise DemolError(f"{what} {path}: folder {parent} does not exist")
+    if p.is_dir():
+        raise DemolError(f"{what} {path}: is a folder")
+    if not os.access(parent, os.W_OK):
+        raise DemolError(f"{what} {path}: folder {parent} is not writable")
 
 
 def _parse_replace(items: list[str]) -> dict[str, str]:
@@ -26,6 +101,7 @@ def _parse_replace(items: list[str]) -> dict[str, str]:
 
 
 def _cmd_compile(args: argparse.Namespace) -> int:
+    _check_output(args.out, "--out", (".json", ".h5", ".hdf5"))
     from .model.device import load_device
     from .model.instruction import DemolitionMeasure
     from .pipeline.compiler import compile_schedule
@@ -137,6 +213,7 @@ def _backend(name: str | None) -> str:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    _check_output(args.out, "--out", (".json",))
     from .model.atomic import write_json
     from .schedule import load_schedule
     from .verification.verify import simulate_schedule
@@ -162,6 +239,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 def _cmd_readout(args: argparse.Namespace) -> int:
+    _check_output(args.out, "--out", (".json",))
+    _check_output(args.plot, "--plot", (".png", ".pdf", ".svg"))
     from .model.atomic import write_json
     from .readout import plot_readout, run_readout
     from .schedule import load_schedule
@@ -178,6 +257,7 @@ def _cmd_readout(args: argparse.Namespace) -> int:
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
+    _check_output(args.out, "--out", (".json",))
     from .model.atomic import write_json
     from .model.device import load_device
     from .schedule import load_schedule
@@ -207,7 +287,7 @@ def _add_backend_flag(p: argparse.ArgumentParser) -> None:
 
 
 def _parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="demol", description="Compile transmon demolition measurements into AWG-ready schedules.")
+    parser = _Parser(prog="demol", description="Compile transmon demolition measurements into AWG-ready schedules.")
     parser.add_argument("--version", action="version", version=f"demol-compiler {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
@@ -218,7 +298,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--disable", action="append", default=[], metavar="STAGE", help="drop a stage (repeatable)")
     p.add_argument("--replace", action="append", default=[], metavar="STAGE=PLUGIN", help="pick the plugin for a stage")
     p.add_argument("--allow-clipping", action="store_true", help="clip samples beyond full scale instead of failing")
-    p.add_argument("--max-duration", type=float, default=None, metavar="NS", help="bound on the schedule length (default 1100 ns)")
+    p.add_argument("--max-duration", type=_positive, default=None, metavar="NS", help="bound on the schedule length (default 1100 ns)")
     p.add_argument("--calibrate", action="store_true", help="calibrate stages that have no stored calibration (saved to the user store)")
     p.set_defaults(func=_cmd_compile)
 
@@ -244,9 +324,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("file")
     p.add_argument("--initial", action="append", default=[], help="initial transmon state(s): g, e, f, e+0.1f (repeat or comma-separate)")
     p.add_argument("--levels", default=None, help="truncation N_Q,N_R (default: the spec's, 5,25 for paper)")
-    p.add_argument("--t-start", type=float, default=0.0, metavar="NS")
-    p.add_argument("--t-stop", type=float, default=None, metavar="NS", help="default: end of the schedule")
-    p.add_argument("--observe-every", type=float, default=1.0, metavar="NS")
+    p.add_argument("--t-start", type=_non_negative, default=0.0, metavar="NS")
+    p.add_argument("--t-stop", type=_positive, default=None, metavar="NS", help="default: end of the schedule")
+    p.add_argument("--observe-every", type=_positive, default=1.0, metavar="NS")
     p.add_argument("--error", choices=("embedded", "halving", "none"), default="embedded", help="integration-error estimate")
     p.add_argument("--final-rho", action="store_true", help="include the full final density matrix")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
@@ -256,8 +336,8 @@ def _parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("readout", help="single-shot SME readout check of Stage I")
     p.add_argument("file")
-    p.add_argument("--shots", type=int, default=600)
-    p.add_argument("--eta", type=float, default=1.0, help="measurement efficiency")
+    p.add_argument("--shots", type=_shots(False), default=600)
+    p.add_argument("--eta", type=_efficiency, default=1.0, help="measurement efficiency")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--scheme", choices=("heterodyne", "homodyne"), default="heterodyne")
     p.add_argument("--levels", default=None)
@@ -270,9 +350,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("file")
     p.add_argument("--device", default=None, help="simulate on this device spec instead of the one in the file")
     p.add_argument("--levels", default=None)
-    p.add_argument("--shots", type=int, default=600)
-    p.add_argument("--eta", type=float, default=1.0)
-    p.add_argument("--also-eta", type=float, action="append", default=[], metavar="ETA",
+    p.add_argument("--shots", type=_shots(True), default=600)
+    p.add_argument("--eta", type=_efficiency, default=1.0)
+    p.add_argument("--also-eta", type=_efficiency, action="append", default=[], metavar="ETA",
                    help="one more SME readout at this efficiency (repeatable; each as long as the first)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--fast", action="store_true", help="fewer resonator levels (12; the transmon keeps the spec's) for a quick look, labelled in the report")
@@ -284,9 +364,27 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _interrupted(signum, frame):  # noqa: ARG001 - signal handler API
+    """Ctrl-C: stop now, whatever threads or compiled kernels are running. Outputs are only
+    written at the end (atomically), so none is left half-written."""
+    try:
+        from .model.atomic import remove_pending
+
+        remove_pending()
+        sys.stderr.write("\ndemol: interrupted\n")
+        sys.stderr.flush()
+    finally:
+        os._exit(130)
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the `demol` command."""
-    args = _parser().parse_args(argv)
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exc:  # --help, --version, or a one-line argument error
+        return int(exc.code or 0)
+    if argv is None:  # the installed command (tests call main(argv) in-process)
+        signal.signal(signal.SIGINT, _interrupted)
     try:
         return args.func(args)
     except DemolError as exc:
@@ -295,6 +393,15 @@ def main(argv: list[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("demol: interrupted", file=sys.stderr)
         return 130
+    except ValueError as exc:  # e.g. a pydantic validation error of a value the API refuses
+        if os.environ.get("DEMOL_DEBUG"):
+            raise
+        print(f"demol: error: {' '.join(str(exc).split())}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:  # the reader went away (demol show ... | head): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
 
 
 if __name__ == "__main__":

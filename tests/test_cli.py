@@ -182,3 +182,62 @@ def test_example_plugin_pip_installed_from_its_folder(tmp_path):
     out2 = tmp_path / "s2.h5"
     r = run_demol("compile", "paper", "--qubit", "q0", "--out", out2, "--disable", "herald", env_path=site)
     assert r.returncode == 0 and "herald" not in [b.name for b in load_schedule(out2).timed.blocks]
+
+
+@pytest.mark.parametrize("argv, message", [
+    (["compile", "paper", "--qubit", "q0", "--max-duration", "-5"], "--max-duration: must be positive"),
+    (["compile", "paper", "--qubit", "q0", "--max-duration", "500"], "the stages take 1000 ns, more than max_duration 500 ns"),
+    (["compile", "paper", "--qubit", "q0", "--out-ext", "txt"], "expected a .json or .h5 or .hdf5 file"),
+    (["readout", "SCHEDULE", "--shots", "4"], "--shots: need at least 8"),
+    (["readout", "SCHEDULE", "--eta", "2"], "--eta: a measurement efficiency lies in (0, 1]"),
+    (["readout", "SCHEDULE", "--plot", "PLOT.txt"], "--plot"),
+    (["simulate", "SCHEDULE", "--out-missing-folder"], "does not exist"),
+    (["verify", "SCHEDULE", "--also-eta", "0"], "--also-eta: a measurement efficiency lies in (0, 1]"),
+    (["simulate", "SCHEDULE", "--observe-every", "-1"], "--observe-every: must be positive"),
+])
+def test_bad_arguments_fail_in_one_line_before_any_work(compiled, tmp_path, capsys, argv, message):
+    """Each case: exit 2, one `demol: error:` line naming the problem, no output file; the
+    readout and simulate cases fail before a single trajectory or step runs."""
+    out = tmp_path / "out.json"
+    argv = [str(compiled / "s.h5") if a == "SCHEDULE" else str(tmp_path / "ro.txt") if a == "PLOT.txt" else a
+            for a in argv]
+    if "--out-ext" in argv:
+        argv = argv[: argv.index("--out-ext")] + ["--out", str(tmp_path / "out.txt")]
+    elif "--out-missing-folder" in argv:
+        argv = argv[: argv.index("--out-missing-folder")] + ["--out", str(tmp_path / "nowhere" / "x.json")]
+    else:
+        argv = argv + ["--out", str(out)]
+    assert main(argv) == 2
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert len(err) == 1 and err[0].startswith("demol: error:") and message in err[0], err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_broken_pipe_is_quiet(compiled):
+    """`demol show FILE | head` style: the reader has gone before demol writes."""
+    read, write = os.pipe()
+    os.close(read)
+    p = subprocess.run([sys.executable, "-m", "demol_compiler.cli", "show", str(compiled / "s.h5")], stdout=write,
+                       stderr=subprocess.PIPE, text=True)
+    os.close(write)
+    assert p.returncode == 141
+    assert "Traceback" not in p.stderr and "BrokenPipe" not in p.stderr
+
+
+def test_ctrl_c_stops_verify_at_once_and_leaves_no_file(compiled, tmp_path):
+    """SIGINT during the lab-frame runs of `demol verify` (threads in compiled kernels): exit
+    130 within 5 s, one line on stderr, no report file."""
+    import signal
+    import time
+
+    out = tmp_path / "report.json"
+    p = subprocess.Popen([sys.executable, "-m", "demol_compiler.cli", "verify", str(compiled / "s.h5"), "--fast",
+                          "--shots", "0", "--quiet", "--out", str(out)], stderr=subprocess.PIPE, text=True)
+    time.sleep(8.0)
+    assert p.poll() is None, "verify ended before the interrupt"
+    sent = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    assert p.wait(timeout=5.0) == 130
+    assert time.perf_counter() - sent < 5.0
+    assert "demol: interrupted" in p.stderr.read()
+    assert not out.exists()

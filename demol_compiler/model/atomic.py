@@ -11,7 +11,20 @@ from typing import Callable
 
 from ..errors import DemolError
 
-__all__ = ["atomic_write", "write_json"]
+__all__ = ["atomic_write", "write_json", "remove_pending"]
+
+#: Temporary files being written now (removed by `remove_pending`, e.g. on Ctrl-C).
+_PENDING: set[str] = set()
+
+
+def remove_pending() -> None:
+    """Delete the temporary files of writes in progress (the CLI's interrupt handler, which
+    ends the process without unwinding, calls this first)."""
+    for tmp in list(_PENDING):
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
 
 
 def atomic_write(path: Path, write: Callable[[str], None], error: type[DemolError] = DemolError, what: str = "file") -> None:
@@ -26,6 +39,7 @@ def atomic_write(path: Path, write: Callable[[str], None], error: type[DemolErro
     except OSError as exc:
         raise error(f"{path}: cannot create a file in {str(directory)!r}: {exc.strerror or exc}") from None
     os.close(fd)
+    _PENDING.add(tmp)
     try:
         write(tmp)
         with open(tmp, "rb") as handle:
@@ -42,6 +56,8 @@ def atomic_write(path: Path, write: Callable[[str], None], error: type[DemolErro
         if isinstance(exc, OSError):
             raise error(f"{path}: cannot write {what}: {exc.strerror or exc}") from None
         raise
+    finally:
+        _PENDING.discard(tmp)
     try:  # persist the rename; best effort (not every platform opens directories)
         dir_fd = os.open(directory, os.O_RDONLY)
     except OSError:

@@ -46,6 +46,10 @@ def common_duration(duration: float, lines: dict[str, LineSpec], max_duration: f
     needed = max([duration] + [line.min_length / line.sample_rate for line in lines.values()])
     steps = math.ceil(Fraction(needed).limit_denominator(10**9) / grid - Fraction(1, 10**9))
     total = float(max(steps, 1) * grid)
+    if duration > max_duration * (1.0 + 1e-12):
+        raise LegalisationError(
+            f"the stages take {duration:.6g} ns, more than max_duration {max_duration:.6g} ns: raise --max-duration "
+            "or shorten stages (pipeline options, e.g. qubit_reset.duration)")
     if total > max_duration * (1.0 + 1e-12):
         worst = max(periods, key=lambda n: periods[n])
         line = lines[worst]
