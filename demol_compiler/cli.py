@@ -90,6 +90,18 @@ def _check_output(path: str | None, what: str, suffixes: tuple[str, ...] | None 
         raise DemolError(f"{what} {path}: folder {parent} is not writable")
 
 
+def _notice_uncalibrated(schedule, device: str, qubit: str) -> None:
+    """One line on stderr when a stage found no stored calibration for this device's physics
+    and fell back to its uncalibrated design (marked `STAGE=uncalibrated` in the provenance)."""
+    entries = (schedule.provenance.calibration or "").split(",")
+    missing = [e.split("=")[0] for e in entries if e.endswith("=uncalibrated")]
+    if missing:
+        print(f"demol: note: no stored calibration for {', '.join(missing)} of this device (its physics or stage options match no "
+              f"stored record): using the uncalibrated design, marked in the provenance; "
+              f"`demol calibrate {device} --qubit {qubit}` (about 1-2 min) or `compile --calibrate` makes one",
+              file=sys.stderr)
+
+
 def _parse_replace(items: list[str]) -> dict[str, str]:
     out = {}
     for item in items:
@@ -118,6 +130,7 @@ def _cmd_compile(args: argparse.Namespace) -> int:
         calibrate=args.calibrate,
         progress=args.calibrate,
     )
+    _notice_uncalibrated(schedule, args.device, args.qubit)
     save_schedule(schedule, args.out)
     stages = " -> ".join(b.name for b in schedule.timed.blocks)
     print(f"wrote {args.out}: {schedule.duration:.1f} ns, {len(schedule.lines)} lines, stages {stages}")

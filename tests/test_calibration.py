@@ -97,7 +97,7 @@ def test_paper_compiles_from_the_shipped_calibration(paper):
 def test_changed_device_is_not_calibrated_silently(paper):
     other = paper.model_copy(update={"bath_temperature": 0.06})
     s = compile_schedule(other, DemolitionMeasure(qubit="q0"), created="x")
-    assert s.provenance.calibration is None
+    assert s.provenance.calibration == "readout_reset=uncalibrated,leakage_removal=uncalibrated,qubit_reset=uncalibrated"
 
 
 def test_lbfgs_lowers_a_stage_cost_and_resumes(tmp_path, paper):
@@ -164,10 +164,12 @@ def test_renaming_the_device_or_another_stages_options_keeps_the_calibration(pap
     ref = compile_schedule(paper, DemolitionMeasure(qubit="q0"))
     got = compile_schedule(mine, DemolitionMeasure(qubit="q0"))
     def sidebands(s):
-        return {x for x in s.provenance.calibration.split(",") if x.split("=")[0] in ("leakage_removal", "qubit_reset")}
+        return {x for x in s.provenance.calibration.split(",") if x.split("=")[0] in ("leakage_removal", "qubit_reset")
+                and not x.endswith("=uncalibrated")}
 
     assert len(sidebands(ref)) == 2 and sidebands(got) == sidebands(ref)
     # Stage I's own option changed, so its calibration (keyed by its options) is not reused
-    assert "readout_reset=" in ref.provenance.calibration and "readout_reset=" not in got.provenance.calibration
+    assert "readout_reset=" in ref.provenance.calibration and "=uncalibrated" not in ref.provenance.calibration
+    assert "readout_reset=uncalibrated" in got.provenance.calibration
     changed = paper.model_copy(update={"bath_temperature": 0.06})
     assert changed.physics_hash() != paper.physics_hash()

@@ -68,7 +68,8 @@ def compile_schedule(
         device_spec_hash=device.spec_hash(),
         passes=tuple(p.record() for p in stages) + (lowering.record(),),
         created=created or _dt.datetime.now(_dt.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
-        calibration=",".join(f"{stage}={key[:16]}" for stage, key in ctx.used_calibrations.items()) or None,
+        calibration=",".join([f"{stage}={key[:16]}" for stage, key in ctx.used_calibrations.items()]
+                             + [f"{stage}=uncalibrated" for stage in ctx.uncalibrated]) or None,
     )
     return SampledSchedule(
         device=device, timed=ctx.schedule, lines=lines, provenance=provenance, reconstruction=RULES[0]

@@ -31,6 +31,7 @@ class CompileContext:
     progress: bool = False  # calibrations that optimise may show a progress bar
     store: CalibrationStore = field(default_factory=CalibrationStore)
     used_calibrations: dict[str, str] = field(default_factory=dict)
+    uncalibrated: list[str] = field(default_factory=list)  # stages that fell back to their design
 
     @property
     def qubit_name(self) -> str:
@@ -65,6 +66,7 @@ class CompileContext:
             self.used_calibrations[self.current_pass] = key
             return record.pulses
         if not self.calibrate:
+            self.uncalibrated.append(self.current_pass)
             return None
         pulses, info = design()
         record = CalibrationRecord(key=key, device_spec_hash=self.device.physics_hash(), qubit=self.qubit_name,
