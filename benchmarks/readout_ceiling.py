@@ -38,30 +38,26 @@ def ceiling(device, window: float, e_max: float, seed: int, *, dt: float = 1.0, 
     from scipy.optimize import minimize
 
     from demol_compiler.physics.spectrum import transitions
-    from demol_compiler.readout.estimate import ReadoutPhysics, snr_estimate, transition_branches
+    from demol_compiler.readout.estimate import ReadoutPhysics, midpoint_grid, readout_branches, snr_estimate
 
     jax.config.update("jax_enable_x64", True)
     phys = ReadoutPhysics.of(device, "q0")
     tr = transitions(device, "q0")
     f_d = 0.5 * (tr.resonator_g + tr.resonator_f)
-    x = np.array([phys.polarisability(s, f_d) for s in range(phys.levels)])
-    n = int(round(window / dt))
+    tau = midpoint_grid(window, dt)
     nseg = int(round(window / segment))
-    rep = n // nseg
-    tau = (np.arange(n) + 0.5) * dt
+    rep = tau.shape[0] // nseg
     offset = np.exp(-1j * 2 * np.pi * (f_d - device.qubit("q0").resonator.frequency) * tau)  # carrier in the w_r frame
 
     def drives(p):
         z = p[:nseg] + 1j * p[nseg:2 * nseg]
         e = e_max * z / jnp.sqrt(1.0 + jnp.abs(z) ** 2)  # |E| < e_max
         eps_r = jnp.repeat(p[2 * nseg:3 * nseg] + 1j * p[3 * nseg:], rep) * offset
-        e_tilde = 0.5 * jnp.conj(jnp.repeat(e, rep)) * offset  # b*/2 of the tone
-        return eps_r, jnp.stack([eps_r - phys.g * x[s] * e_tilde for s in range(phys.levels)])
+        return eps_r, 0.5 * jnp.conj(jnp.repeat(e, rep)) * offset  # the tone's b*/2 at w_r
 
     def figures(p):
-        eps_r, per_level = drives(p)
-        bg = transition_branches(phys, tau, 0, 0, 0.0, decay_bins, per_level)
-        be = transition_branches(phys, tau, 1, 2, t_shelve, decay_bins, per_level)
+        eps_r, tone = drives(p)
+        bg, be = readout_branches(phys, tau, eps_r, [(f_d, tone)], t_shelve, decay_bins=decay_bins)
         return snr_estimate(eps_r, bg, be, dt, phys.kappa, phys.gamma, 1.0)
 
     value_and_grad = jax.jit(jax.value_and_grad(lambda p: -figures(p)["snr"]))

@@ -84,22 +84,18 @@ def readout_estimate_cost(param: StageParametrization, phys, *, transmon_line: s
     import jax.numpy as jnp
     from jax.scipy.special import erfc
 
-    from ..pulses.tones import baseband_from_packed
-    from ..readout.estimate import readout_branches, snr_estimate
+    from ..readout.estimate import midpoint_grid, readout_branches, resonator_frame_drive, shelve_time, snr_estimate
 
-    n = int(round(param.duration / dt))
-    tau = (np.arange(n) + 0.5) * dt
-    shelve = [p for p in param.initial if p.label == "shelve_ef"]
-    t_switch = 0.5 * (shelve[0].envelope.t0 + shelve[0].envelope.t1) if shelve else None
+    tau = midpoint_grid(param.duration, dt)
+    t_switch = shelve_time(param.initial)
     on_xy = [p for p in param.initial if p.line == transmon_line]  # the rows of param.packed(x, transmon_line)
     transmon_rows = [k for k, p in enumerate(on_xy) if p.label != "shelve_ef"]
 
     def figures(x):
-        ro = param.packed(x, resonator_line, xp=jnp)
-        eps = 0.5 * jnp.conj(baseband_from_packed(tau, ro, phys.w_r, xp=jnp))
+        eps = resonator_frame_drive(tau, param.packed(x, resonator_line, xp=jnp), phys.w_r, xp=jnp)
         xy = param.packed(x, transmon_line, xp=jnp)
-        # (frequency GHz from the packed omega column, b*/2 of the tone): polarisability at the moving frequency
-        transmon = [(xy[k, 6] / TWO_PI, 0.5 * jnp.conj(baseband_from_packed(tau, xy[k:k + 1], phys.w_r, xp=jnp)))
+        # (frequency GHz from the packed omega column, its drive): polarisability at the moving frequency
+        transmon = [(xy[k, 6] / TWO_PI, resonator_frame_drive(tau, xy[k:k + 1], phys.w_r, xp=jnp))
                     for k in transmon_rows]
         bg, be = readout_branches(phys, tau, eps, transmon, t_switch, decay_bins=decay_bins)
         out = snr_estimate(eps, bg, be, dt, phys.kappa, phys.gamma, eta)
@@ -111,8 +107,10 @@ def readout_estimate_cost(param: StageParametrization, phys, *, transmon_line: s
     def fn(x):
         return figures(x)[0]
 
+    figures_jit = jax.jit(figures)  # traced once for every describe() call
+
     def describe(x):
-        cost, snr, f_g, f_e, peak = (float(v) for v in jax.jit(figures)(jnp.asarray(x)))
+        cost, snr, f_g, f_e, peak = (float(v) for v in figures_jit(jnp.asarray(x)))
         return {"cost": cost, "snr_estimate": snr, "resonator_reset_estimate_g": f_g,
                 "resonator_reset_estimate_e": f_e, "peak_photons_estimate": peak}
 

@@ -27,14 +27,16 @@ with a probability; means and variances of S are mixed by the law of total varia
 Transmon-line tones near the resonator (the conditional-displacement readout) enter through
 the transmon's linear polarisability x_s (calibration/conditional.py): in level s a tone
 E cos(w t) gives <X_q> = -x_s(w) E cos(w t), hence the resonator drive -g x_s E cos(w t), so
-every branch carries its own drive. Qubit decay during the window is a branch mixture too:
-the bright level decays to the level below at the rate out of its dressed state |s,0>
-(`dressed_decay_rates`: with bare-operator dissipators the photon admixture of |f,0> makes
-it decay about 4x faster than its bare T1), at a time drawn from `decay_bins` intervals.
+every branch carries its own drive. Qubit transitions during the window are branches too:
+each prepared level makes at most one transition, down or up, at the rate out of its
+dressed state with the branch's own photon number (`dressed_transition_rates`: with
+bare-operator dissipators the photon admixture of |f,0> makes it decay 9x faster than its
+bare T1, and photons excite g -> e and f -> level 3), at a time in one of `decay_bins`
+intervals.
 
-Not in the model: measurement-induced excitation, leakage above the bright level,
-photon-number-dependent (Kerr) shifts and the transmon's nonlinear response to strong
-tones; the SME includes them. Units: ns, rad/ns.
+Not in the model: a second transition (e.g. level 3 back to f), photon-number-dependent
+(Kerr) shifts and the transmon's nonlinear response to strong tones; the SME includes them.
+Units: ns, rad/ns.
 """
 
 from __future__ import annotations
@@ -50,7 +52,7 @@ def _jnp():
 
 
 __all__ = ["Branch", "pointer_moments", "signal_statistics", "snr_estimate", "dressed_transition_rates",
-           "transition_branches", "ESTIMATE_LEVELS", "ReadoutPhysics", "readout_branches", "estimate_pulses_snr", "estimate_schedule_snr"]
+           "transition_branches", "ESTIMATE_LEVELS", "midpoint_grid", "resonator_frame_drive", "shelve_time", "ReadoutPhysics", "readout_branches", "estimate_pulses_snr", "estimate_schedule_snr"]
 
 
 @dataclass(frozen=True)
@@ -155,18 +157,20 @@ def snr_estimate(eps, branches_g, branches_e, dt: float, kappa: float, gamma: fl
             "peak_photons": jnp.maximum(jnp.max(photons["g"]), jnp.max(photons["e"]))}
 
 
-def dressed_transition_rates(device, qubit: str, levels: tuple[int, int] | None = None, photons: int = 1):
+def dressed_transition_rates(device, qubit: str, levels: tuple[int, int] | None = None, photons: int = 1,
+                             spec=None):
     """(down, up): arrays of shape (N_q, 2) with the rate (1/ns) out of dressed |s, n> into
     the dressed states of transmon level s - 1 (down) and s + 1 (up), any photon number, as
     a + b n: sum over the collapse operators L of Eq. (3) of |<m|L|s,n>|^2, evaluated at
     n = 0 and n = `photons`. The bare-operator dissipators act on the photon admixture of the
     dressed states ("dressed dephasing"): on the paper device |f,0> decays to e at 2.1e-3 /ns
     (9x its bare T1 rate) and every photon adds 0.85e-3 /ns, and each photon excites g -> e at
-    3.1e-4 /ns and f -> level 3 at 1.8e-3 /ns. Linear in n to a few % up to 3 photons."""
+    3.1e-4 /ns and f -> level 3 at 1.8e-3 /ns. Linear in n to a few % up to 3 photons.
+    `spec`: the DressedSpectrum at `levels`, if the caller has it."""
     from ..physics.spectrum import dressed_spectrum
     from ..simulation.operators import build_model, collapse_operators
 
-    spec = dressed_spectrum(device, qubit, levels)
+    spec = spec or dressed_spectrum(device, qubit, levels)
     ops = collapse_operators(build_model(device, qubit, spec.levels))
     level_of = np.array([lab[0] for lab in spec.labels])
     nq = spec.levels[0]
@@ -231,20 +235,37 @@ def transition_branches(phys, tau, levels_before: int, parent: int, t_switch: fl
     return out
 
 
+def midpoint_grid(duration: float, dt: float) -> np.ndarray:
+    """Midpoints (ns) of the estimate's time grid over [0, duration]."""
+    return (np.arange(int(round(duration / dt))) + 0.5) * dt
+
+
+def resonator_frame_drive(tau, packed, w_r: float, xp=np):
+    """eps(t) = b*/2 (rad/ns) of packed tones, b their complex baseband at the bare w_r: the
+    drive the moment equations take."""
+    from ..pulses.tones import baseband_from_packed
+
+    return 0.5 * xp.conj(baseband_from_packed(tau, packed, w_r, xp=xp))
+
+
+def shelve_time(pulses) -> float | None:
+    """Middle (ns) of the `shelve_ef` pulse, where the estimate moves e to f (None: none)."""
+    shelve = [p for p in pulses if p.label == "shelve_ef"]
+    return 0.5 * (shelve[0].envelope.t0 + shelve[0].envelope.t1) if shelve else None
+
+
 def _tones(device, qubit: str, pulses, duration: float, dt: float):
-    """(t_mid, resonator drive eps = b*/2 with b the complex baseband of the resonator line's
-    tones at the bare w_r, [(frequency GHz, baseband b*/2) of each transmon-line tone other
-    than the shelving pulse]) of a block of `pulses` lasting `duration` ns (block-local time)."""
-    from ..pulses.tones import baseband_from_packed, pack_pulses
+    """(t_mid, resonator drive eps of the resonator line's tones, [(frequency GHz, eps) of
+    each transmon-line tone other than the shelving pulse]) of a block of `pulses` lasting
+    `duration` ns (block-local time)."""
+    from ..pulses.tones import pack_pulses
 
     q = device.qubit(qubit)
     ro, xy = q.line_for("resonator")[0], q.line_for("transmon")[0]
-    n = int(round(duration / dt))
-    tau = (np.arange(n) + 0.5) * dt
+    tau = midpoint_grid(duration, dt)
 
     def drive(tones):
-        packed = pack_pulses((0.0, duration, p) for p in tones)
-        return 0.5 * np.conj(baseband_from_packed(tau, packed, q.resonator.omega))
+        return resonator_frame_drive(tau, pack_pulses((0.0, duration, p) for p in tones), q.resonator.omega)
 
     eps = drive([p for p in pulses if p.line == ro])
     transmon = [(p.frequency, drive([p])) for p in pulses if p.line == xy and p.label != "shelve_ef"]
@@ -282,7 +303,7 @@ class ReadoutPhysics:
         spec = dressed_spectrum(device, qubit)
         top = min(ESTIMATE_LEVELS, spec.levels[0])
         det = np.array([TWO_PI * spec.frequency((s, 1), (s, 0)) - q.resonator.omega for s in range(top)])
-        down, up = dressed_transition_rates(device, qubit)
+        down, up = dressed_transition_rates(device, qubit, spec=spec)
         up = up[:top].copy()
         up[top - 1] = 0.0  # no level above the last one followed
         return cls(q.resonator.omega, q.resonator.kappa, q.resonator.gamma, q.g, det, down[:top], up, device, qubit)
@@ -326,9 +347,7 @@ def estimate_pulses_snr(device, qubit: str, pulses, duration: float, *, eta: flo
     jax.config.update("jax_enable_x64", True)
     tau, eps, transmon = _tones(device, qubit, pulses, duration, dt)
     phys = phys or ReadoutPhysics.of(device, qubit)
-    shelve = [p for p in pulses if p.label == "shelve_ef"]
-    t_switch = 0.5 * (shelve[0].envelope.t0 + shelve[0].envelope.t1) if shelve else None
-    bg, be = readout_branches(phys, tau, eps, transmon, t_switch, decay_bins=decay_bins,
+    bg, be = readout_branches(phys, tau, eps, transmon, shelve_time(pulses), decay_bins=decay_bins,
                               shelved_fraction=float(shelved_fraction))
     out = snr_estimate(eps, bg, be, dt, phys.kappa, phys.gamma, eta)
     return {k: float(v) for k, v in out.items()}

@@ -506,22 +506,19 @@ class SSEIntegrator:
 
 
 def _choose_backend(backend: str, needs_jax: bool) -> str:
-    """'numba' (the fused kernel of sse_fused, when numba is installed), 'jax', or 'auto':
-    numba when available and the run needs nothing only the jax path has (stored states,
-    an extra diagonal term)."""
+    """'numba' (the fused kernel of sse_fused) or 'jax' for 'auto' | 'numba' | 'jax': the
+    simulator's rule (`simulation.backends.resolve_backend`: numba when installed and jax runs
+    on the CPU), except that a run needing what only the jax path has (stored states, an
+    extra diagonal term) takes jax."""
     if backend not in ("auto", "numba", "jax"):
         raise ValueError(f"SSE backend must be 'auto', 'numba' or 'jax', got {backend!r}")
-    if backend == "jax" or (backend == "auto" and needs_jax):
-        return "jax"
-    try:
-        import numba  # noqa: F401
-    except ImportError:
-        if backend == "numba":
-            raise ValueError("SSE backend 'numba' needs numba (pip install '.[fast]')") from None
-        return "jax"
     if needs_jax:
-        raise ValueError("SSE backend 'numba' does not store states or take extra_diag; use backend='jax'")
-    return "numba"
+        if backend == "numba":
+            raise ValueError("SSE backend 'numba' does not store states or take extra_diag; use backend='jax'")
+        return "jax"
+    from ..simulation.backends import resolve_backend
+
+    return resolve_backend(backend)
 
 
 def trajectory_keys(seed: int, indices) -> jnp.ndarray:
