@@ -8,6 +8,7 @@ is left); a closed pipe (`demol show ... | head`) ends quietly."""
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import signal
 import sys
@@ -36,6 +37,8 @@ def _number(accept, requirement: str):
             value = float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        if not math.isfinite(value):
+            raise argparse.ArgumentTypeError(f"expected a finite number, got {text}")
         if not accept(value):
             raise argparse.ArgumentTypeError(f"{requirement}, got {text}")
         return value
@@ -86,8 +89,8 @@ def _notice_uncalibrated(schedule, device: str, qubit: str) -> None:
     missing = [e.split("=")[0] for e in entries if e.endswith("=uncalibrated")]
     if missing:
         print(f"demol: note: no stored calibration for {', '.join(missing)} of this device (its physics or stage options match no "
-              f"stored record): using the uncalibrated design, marked in the provenance; "
-              f"`demol calibrate {device} --qubit {qubit}` (about 1-2 min) or `compile --calibrate` makes one",
+              f"stored record): --no-calibrate uses the uncalibrated design, marked in the provenance; "
+              f"`demol calibrate {device} --qubit {qubit}` (about 1-2 min) or compile without --no-calibrate makes one",
               file=sys.stderr)
 
 
@@ -103,22 +106,18 @@ def _parse_replace(items: list[str]) -> dict[str, str]:
 
 def _cmd_compile(args: argparse.Namespace) -> int:
     _check_output(args.out, "--out", (".json", ".h5", ".hdf5"))
-    from .model.device import load_device
     from .model.instruction import DemolitionMeasure
     from .pipeline.compiler import compile_schedule
     from .schedule import save_schedule
 
-    device = load_device(args.device)
+    device = _load_device(args.device)
     instruction = DemolitionMeasure(qubit=args.qubit, **({"max_duration": args.max_duration} if args.max_duration else {}))
-    schedule = compile_schedule(
-        device,
-        instruction,
-        disable=tuple(args.disable),
-        replace=_parse_replace(args.replace),
-        allow_clipping=args.allow_clipping,
-        calibrate=args.calibrate,
-        progress=args.calibrate,
-    )
+    options = dict(disable=tuple(args.disable), replace=_parse_replace(args.replace), allow_clipping=args.allow_clipping)
+    # first without calibrating (seconds): every error of the spec, the options or legalisation
+    # shows before minutes of calibration; then calibrate what has no stored record
+    schedule = compile_schedule(device, instruction, **options)
+    if "=uncalibrated" in (schedule.provenance.calibration or "") and not args.no_calibrate:
+        schedule = compile_schedule(device, instruction, calibrate=True, progress=True, **options)
     _notice_uncalibrated(schedule, args.device, args.qubit)
     save_schedule(schedule, args.out)
     stages = " -> ".join(b.name for b in schedule.timed.blocks)
@@ -130,7 +129,6 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from .calibration.store import CalibrationStore
-    from .model.device import load_device
     from .model.instruction import DemolitionMeasure
     from .pipeline.compiler import compile_schedule
 
@@ -142,20 +140,72 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     if args.force:
         for old in store_dir.glob("*.json"):
             old.unlink()
-    schedule = compile_schedule(load_device(args.device), DemolitionMeasure(qubit=args.qubit), calibrate=True, store=store,
+    schedule = compile_schedule(_load_device(args.device), DemolitionMeasure(qubit=args.qubit), calibrate=True, store=store,
                                 progress=True)
     print(f"calibrated {args.device} {args.qubit}: {schedule.provenance.calibration or 'nothing to calibrate'} in {store.directories[0]}")
     return 0
 
 
+def _load_device(name: str):
+    """A built-in device or a spec file; a spec of measured values is fitted (one note line)."""
+    from .physics.fit import load_any_device
+
+    device, fit = load_any_device(name)
+    if fit is not None:
+        print(f"demol: note: {name}: bare parameters fitted to the measured values (residuals <= "
+              f"{max(abs(m - v) for q in fit.residuals.values() for m, v in q.values()):.1e} GHz; "
+              f"see demol device fit {name})", file=sys.stderr)
+    return device
+
+
 def _cmd_device(args: argparse.Namespace) -> int:
-    from .model.device import builtin_device_names, load_device
+    from .model.device import builtin_device_names
 
     if args.name is None:
         print("\n".join(builtin_device_names()))
         return 0
-    sys.stdout.write(load_device(args.name).to_yaml())
+    if args.name == "fit":
+        return _device_fit(args)
+    if args.file is not None:
+        raise DemolError(f"demol device {args.name} takes no file (did you mean: demol device fit {args.file}?)")
+    device = _load_device(args.name)
+    sys.stdout.write(_device_header(device) + device.to_yaml(commented=True))
     return 0
+
+
+def _device_fit(args: argparse.Namespace) -> int:
+    """demol device fit MEASURED [--out SPEC]: the bare spec of a measured one, residuals on stderr."""
+    from .model.atomic import atomic_write
+    from .physics.fit import fit_device
+    from .model.device import read_spec_data
+
+    if args.file is None:
+        raise DemolError("demol device fit needs a spec of measured values: demol device fit measured.yaml")
+    _check_output(args.out, "--out", (".yaml", ".yml"))
+    data, source = read_spec_data(args.file)
+    fit = fit_device(data, source)
+    text = _device_header(fit.device) + "# fitted by demol device fit from " + source + ":\n" + "".join(
+        f"#   {line}\n" for line in fit.table().splitlines()) + fit.device.to_yaml(commented=True)
+    print(fit.table(), file=sys.stderr)
+    if args.out is None:
+        sys.stdout.write(text)
+    else:
+        atomic_write(Path(args.out), lambda tmp: Path(tmp).write_text(text, encoding="utf-8"), what="device spec")
+        print(f"wrote {args.out}", file=sys.stderr)
+    return 0
+
+
+def _device_header(device) -> str:
+    """Comment lines with what a lab measures, from the spec's bare model (exact diagonalisation)."""
+    from .physics.spectrum import transitions
+
+    lines = [f"# device '{device.name}': units GHz, ns, K, rad/ns (full_scale). Bare parameters; the spectrum",
+             "# of this model, for comparison with measured values:"]
+    for name in device.qubits:
+        tr = transitions(device, name)
+        lines.append(f"#   {name}: f_ge {tr.ge:.6f}, f_ef {tr.ef:.6f}, resonator with the qubit in g / e "
+                     f"{tr.resonator_g:.6f} / {tr.resonator_e:.6f} GHz, chi/2pi = (f_r|e - f_r|g)/2 {1e3 * tr.chi:.4f} MHz")
+    return "\n".join(lines) + "\n"
 
 
 def _cmd_plugins(args: argparse.Namespace) -> int:
@@ -186,15 +236,14 @@ def _cmd_show(args: argparse.Namespace) -> int:
     return 0
 
 
-def _levels(text: str | None) -> tuple[int, int] | None:
-    if text is None:
-        return None
+def _levels(text: str) -> tuple[int, int]:
+    """argparse type of --levels: N_Q,N_R."""
     try:
         nq, nr = (int(x) for x in text.split(","))
     except ValueError:
-        raise DemolError(f"--levels expects N_Q,N_R (e.g. 5,25), got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected N_Q,N_R (e.g. 5,25), got {text!r}") from None
     if nq < 3 or nr < 2:
-        raise DemolError(f"--levels {text}: need at least 3 transmon and 2 resonator levels")
+        raise argparse.ArgumentTypeError(f"{text}: need at least 3 transmon and 2 resonator levels")
     return nq, nr
 
 
@@ -225,7 +274,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     error = {"embedded": True, "halving": "halving", "none": False}[args.error]
     try:
         result = simulate_schedule(
-            schedule, _initial(args.initial), levels=_levels(args.levels), t_start=args.t_start, t_stop=args.t_stop,
+            schedule, _initial(args.initial), levels=args.levels, t_start=args.t_start, t_stop=args.t_stop,
             observe_every=args.observe_every, progress=not args.quiet, error_estimate=error, backend=backend,
         )
     except ValueError as exc:  # bad window, bad initial-state label
@@ -249,7 +298,7 @@ def _cmd_readout(args: argparse.Namespace) -> int:
 
     schedule = load_schedule(args.file)
     result = run_readout(schedule, shots=args.shots, eta=args.eta, seed=args.seed, scheme=args.scheme,
-                         levels=_levels(args.levels), progress=not args.quiet)
+                         levels=args.levels, progress=not args.quiet)
     data = result.to_dict()
     write_json(args.out, data, "readout result")
     if args.plot:
@@ -258,10 +307,25 @@ def _cmd_readout(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_folder(path: str | None, what: str) -> None:
+    """Fail before any work when folder `path` can be neither used nor created (its parent missing,
+    a file in its place, not writable)."""
+    if path is None:
+        return
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise DemolError(f"{what} {path}: is a file, not a folder")
+    parent = p if p.is_dir() else (p.parent if str(p.parent) else Path("."))
+    if not parent.is_dir():
+        raise DemolError(f"{what} {path}: folder {parent} does not exist")
+    if not os.access(parent, os.W_OK):
+        raise DemolError(f"{what} {path}: folder {parent} is not writable")
+
+
 def _cmd_verify(args: argparse.Namespace) -> int:
     _check_output(args.out, "--out", (".json",))
+    _check_folder(args.plots, "--plots")
     from .model.atomic import write_json
-    from .model.device import load_device
     from .schedule import load_schedule
     from .verification.verify import verify_schedule
 
@@ -270,14 +334,17 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     if args.device:
         import dataclasses
 
-        schedule = dataclasses.replace(schedule, device=load_device(args.device))
-    run = verify_schedule(schedule, levels=_levels(args.levels), shots=args.shots, eta=args.eta, seed=args.seed,
+        schedule = dataclasses.replace(schedule, device=_load_device(args.device))
+    run = verify_schedule(schedule, levels=args.levels, shots=args.shots, eta=args.eta, seed=args.seed,
                           fast=args.fast, progress=not args.quiet, plots_dir=args.plots, backend=backend,
                           extra_etas=tuple(args.also_eta))
     write_json(args.out, run.report, "verification report")
     r = run.report
+    from .verification.targets import judgement_lines
+
     fid = ", ".join(f"{k}: {v:.4f}" for k, v in r["reset_fidelity"].items())
     print(f"wrote {args.out}: {r['duration_ns']:.0f} ns, reset fidelity {fid}" + (f" [fast mode, {r['levels'][0]} x {r['levels'][1]} levels]" if args.fast else ""))
+    print("\n".join(judgement_lines(r["judgement"])))
     return 0
 
 
@@ -301,7 +368,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--replace", action="append", default=[], metavar="STAGE=PLUGIN", help="pick the plugin for a stage")
     p.add_argument("--allow-clipping", action="store_true", help="clip samples beyond full scale instead of failing")
     p.add_argument("--max-duration", type=_positive, default=None, metavar="NS", help="bound on the schedule length (default 1100 ns)")
-    p.add_argument("--calibrate", action="store_true", help="calibrate stages that have no stored calibration (saved to the user store)")
+    p.add_argument("--no-calibrate", action="store_true",
+                   help="do not calibrate stages that have no stored calibration (default: calibrate them, about "
+                        "1-2 min on 2 cores, saved to the user store); they use their uncalibrated design, marked in "
+                        "the provenance")
+    p.add_argument("--calibrate", action="store_true", help=argparse.SUPPRESS)  # now the default; kept for old scripts
     p.set_defaults(func=_cmd_compile)
 
     p = sub.add_parser("calibrate", help="calibrate the stages of a device and store the result")
@@ -311,8 +382,11 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--force", action="store_true", help="delete the records in --store DIR first")
     p.set_defaults(func=_cmd_calibrate)
 
-    p = sub.add_parser("device", help="print a built-in device spec as YAML (no name: list them)")
-    p.add_argument("name", nargs="?", default=None)
+    p = sub.add_parser("device", help="print a device spec as commented YAML (no name: list the built-in ones); "
+                                      "'demol device fit MEASURED' fits bare parameters to measured values")
+    p.add_argument("name", nargs="?", default=None, help="built-in name or spec file, or 'fit'")
+    p.add_argument("file", nargs="?", default=None, help="with 'fit': a spec of measured values (docs/user-guide.md)")
+    p.add_argument("--out", default=None, help="with 'fit': write the fitted spec here (.yaml) instead of stdout")
     p.set_defaults(func=_cmd_device)
 
     p = sub.add_parser("plugins", help="list installed passes with their distribution and version")
@@ -325,7 +399,7 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="lab-frame Lindblad simulation of the played schedule")
     p.add_argument("file")
     p.add_argument("--initial", action="append", default=[], help="initial transmon state(s): g, e, f, e+0.1f (repeat or comma-separate)")
-    p.add_argument("--levels", default=None, help="truncation N_Q,N_R (default: the spec's, 5,25 for paper)")
+    p.add_argument("--levels", type=_levels, default=None, help="truncation N_Q,N_R (default: the spec's, 5,25 for paper)")
     p.add_argument("--t-start", type=_non_negative, default=0.0, metavar="NS")
     p.add_argument("--t-stop", type=_positive, default=None, metavar="NS", help="default: end of the schedule")
     p.add_argument("--observe-every", type=_positive, default=1.0, metavar="NS")
@@ -342,7 +416,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--eta", type=_efficiency, default=1.0, help="measurement efficiency")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--scheme", choices=("heterodyne", "homodyne"), default="heterodyne")
-    p.add_argument("--levels", default=None)
+    p.add_argument("--levels", type=_levels, default=None, help="truncation N_Q,N_R (default: the spec's)")
     p.add_argument("--plot", default=None, metavar="PNG")
     p.add_argument("--quiet", action="store_true")
     p.add_argument("--out", required=True)
@@ -351,7 +425,7 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("verify", help="check a schedule end to end: fidelities, readout, figures")
     p.add_argument("file")
     p.add_argument("--device", default=None, help="simulate on this device spec instead of the one in the file")
-    p.add_argument("--levels", default=None)
+    p.add_argument("--levels", type=_levels, default=None, help="truncation N_Q,N_R (default: the spec's)")
     p.add_argument("--shots", type=_shots(True), default=600)
     p.add_argument("--eta", type=_efficiency, default=1.0)
     p.add_argument("--also-eta", type=_efficiency, action="append", default=[], metavar="ETA",

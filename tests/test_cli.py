@@ -245,8 +245,8 @@ def test_ctrl_c_stops_verify_at_once_and_leaves_no_file(compiled, tmp_path):
 
 def test_calibration_is_never_dropped_in_silence(tmp_path, capsys):
     """A renamed copy of the paper device compiles with the shipped calibration (same samples,
-    no notice); a physically changed copy gets one notice line and an uncalibrated schedule
-    marked as such in its provenance."""
+    no notice); a physically changed copy compiled with --no-calibrate gets one notice line and
+    an uncalibrated schedule marked as such in its provenance."""
     spec = (ROOT / "demol_compiler" / "devices" / "paper.yaml").read_text()
     (tmp_path / "renamed.yaml").write_text(spec.replace("name: paper", "name: my_chip"))
     (tmp_path / "changed.yaml").write_text(spec.replace("coupling: 0.13", "coupling: 0.131"))
@@ -258,7 +258,8 @@ def test_calibration_is_never_dropped_in_silence(tmp_path, capsys):
     for a, b in zip(paper.lines, renamed.lines):
         np.testing.assert_array_equal(a.i, b.i)
         np.testing.assert_array_equal(a.q, b.q)
-    assert main(["compile", str(tmp_path / "changed.yaml"), "--qubit", "q0", "--out", str(tmp_path / "chg.h5")]) == 0
+    assert main(["compile", str(tmp_path / "changed.yaml"), "--qubit", "q0", "--out", str(tmp_path / "chg.h5"),
+                 "--no-calibrate"]) == 0
     err = [line for line in capsys.readouterr().err.splitlines() if line.startswith("demol:")]
     assert len(err) == 1 and err[0].startswith("demol: note: no stored calibration for readout_reset, leakage_removal, qubit_reset")
     assert load_schedule(tmp_path / "chg.h5").provenance.calibration == (

@@ -138,7 +138,7 @@ def test_clipping_is_an_error_unless_allowed():
 
 
 def test_tone_outside_if_band_is_an_error():
-    with pytest.raises(LegalisationError, match=r"tone 'x' of stage s at 10 GHz is \+2.25 GHz from the LO"):
+    with pytest.raises(LegalisationError, match=r"line xy: 1 tone\(s\) outside the \+/-2 GHz IF band around the LO \(7.75 GHz\): 'x' \(s\) 10 GHz \(\+2.25\); leave lo_frequency out"):
         sample_line(_schedule(_tone(freq=10.0)), "xy", LINE, 80.0)
 
 
@@ -170,3 +170,32 @@ def test_shifted_drive_plays_the_same_waveform():
     s = shift_drive(d, 23.4)
     t = np.linspace(0.0, 50.0, 2001)
     assert np.max(np.abs(evaluate_drive(s, t) - evaluate_drive(d, t + 23.4))) < 1e-10  # rad/ns, amplitude 3
+
+
+def test_a_free_lo_is_centred_on_the_lines_tones():
+    from demol_compiler.pulses.sampling import line_lo
+
+    free = LINE.model_copy(update={"lo_frequency": None, "if_bandwidth": 2.0})
+    s = _schedule(_tone(freq=7.6), PulseEvent(line="xy", label="y", frequency=9.47,
+                                             envelope=FlatTopErf(amplitude=1.0, t0=10.0, t1=45.0, t_rise=3.0)))
+    lo = line_lo(s, "xy", free)
+    assert lo == pytest.approx(8.535) and abs(9.47 - lo) <= 1.0 and abs(7.6 - lo) <= 1.0
+    line = sample_line(s, "xy", free, 80.0)
+    assert line.lo_frequency == lo
+    # the played tones are where the schedule put them: the spectrum peaks at 9.47 - LO
+    spectrum = np.abs(np.fft.fft(line.i + 1j * line.q))
+    freqs = np.fft.fftfreq(line.i.size, 1.0 / free.sample_rate)
+    assert abs(freqs[np.argmax(spectrum)] - (9.47 - lo)) < 2.0 / 80.0 or abs(freqs[np.argmax(spectrum)] - (7.6 - lo)) < 2.0 / 80.0
+
+
+def test_tones_that_no_lo_covers_are_all_named():
+    from demol_compiler.pulses.sampling import line_lo
+
+    narrow = LINE.model_copy(update={"lo_frequency": None, "if_bandwidth": 1.0})
+    s = _schedule(_tone(freq=7.6), PulseEvent(line="xy", label="sb", frequency=9.47,
+                                             envelope=FlatTopErf(amplitude=1.0, t0=10.0, t1=45.0, t_rise=3.0)))
+    with pytest.raises(LegalisationError, match=r"no LO covers its tones.*'x' \(s\) 7.6 GHz; 'sb' \(s\) 9.47 GHz"):
+        line_lo(s, "xy", narrow)
+    fixed = narrow.model_copy(update={"lo_frequency": 5.0, "if_bandwidth": 4.0})
+    with pytest.raises(LegalisationError, match=r"2 tone\(s\) outside .*'x' \(s\) 7.6 GHz .*'sb' \(s\) 9.47 GHz"):
+        line_lo(s, "xy", fixed)

@@ -215,3 +215,26 @@ def test_sampled_drive_path_matches_analytic(device):
     bound = 2 * t_rec * (drive_err["transmon"] * 2 * math.sqrt(2) + drive_err["resonator"] * 2 * 2)
     assert dist <= bound + 1e-7, (dist, bound, drive_err)
     assert dist < 1e-3
+
+
+def test_played_lines_set_the_step_by_their_content():
+    """A bandlimited played line's fastest frequency is its tones' (plus their edges), not the
+    LO plus the whole Nyquist band; the DAC's quantisation floor does not count; an empty line
+    adds nothing."""
+    import dataclasses
+
+    from demol_compiler.schedule import load_schedule
+    from demol_compiler.simulation import drives_from_schedule
+    from demol_compiler.simulation.drives import max_drive_frequency
+
+    schedule = load_schedule("schedules/paper_q0.h5")
+    drives = drives_from_schedule(schedule)
+    tones = {t: [p.frequency for b in schedule.timed.blocks for p in b.pulses
+                 if schedule.device.qubit("q0").lines[p.line].target == t] for t in drives}
+    for target, drive in drives.items():
+        top = 2 * np.pi * max(tones[target])
+        band_edge = abs(drive.lo_omega) + np.pi / (16 * drive.h)
+        assert top <= max_drive_frequency(drive) <= top + 2 * np.pi * 0.2 < band_edge
+    empty = dataclasses.replace(drives["resonator"], coeff_i=0 * drives["resonator"].coeff_i,
+                                coeff_q=0 * drives["resonator"].coeff_q)
+    assert max_drive_frequency(empty) == 0.0

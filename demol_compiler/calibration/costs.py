@@ -1,8 +1,11 @@
 """Stage cost functions (paper Eqs. 6-11), differentiable in the pulse coordinates x.
 
-Each `make_*_cost` returns f(x) -> scalar for jax.value_and_grad; the states come from the
-lab-frame solver (`simulation.evolve`) at the model's truncation, so a reduced truncation
-is a choice of the caller (and every reported number is re-measured at 5 x 25 later)."""
+Each cost is a function of the solver's states after every observation interval, at the
+model's truncation (a reduced truncation is a choice of the caller, and every reported number
+is re-measured at 5 x 25 later). `StageCost.value_and_grad` differentiates it either with
+jax through `simulation.evolve` (the reference, and the GPU path) or with the fused kernels'
+discrete adjoint (`simulation.adjoint`, numba, about 3 forward runs of CPU work); both give
+the same gradient to round-off."""
 
 from __future__ import annotations
 
@@ -16,18 +19,49 @@ __all__ = ["StageCost", "readout_reset_cost", "population_cost"]
 
 
 class StageCost:
-    """A cost f(x) with its parametrisation, model and time step (ns)."""
+    """A cost f(x) (jax) with its parametrisation, model and time step (ns); for the adjoint
+    path also the pieces f is made of: the initial states, the drives of x, the number of
+    observation intervals and the cost of the states after them (`simulation.adjoint`)."""
 
-    def __init__(self, fn, param: StageParametrization, model, dt: float, describe):
+    def __init__(self, fn, param: StageParametrization, model, dt: float, describe, *, rho0=None, drives_of=None,
+                 n_intervals: int = 1, of_states=None):
         self.fn = fn
         self.param = param
         self.model = model
         self.dt = dt
         self.describe = describe  # x -> dict of the stage's figures of merit (floats)
+        self.rho0, self.drives_of, self.n_intervals, self.of_states = rho0, drives_of, n_intervals, of_states
+
+    def value_and_grad(self, backend: str | None = "auto"):
+        """x -> (cost, gradient) as numpy: 'numba' (the adjoint; 'auto' picks it as
+        `simulation.backends.resolve_backend` does, when the cost has its pieces) or 'jax'."""
+        from ..simulation.backends import resolve_backend
+
+        if self.of_states is not None and resolve_backend(backend) == "numba":
+            from ..simulation.adjoint import AdjointGradient
+
+            return AdjointGradient(self.model, self.rho0, self.drives_of, self.param.duration, self.dt,
+                                   self.of_states, n_intervals=self.n_intervals)
+        fn = jax.jit(jax.value_and_grad(self.fn))
+
+        def jax_value_and_grad(x):
+            v, g = fn(jnp.asarray(x))
+            return float(v), np.asarray(g, dtype=np.float64)
+
+        return jax_value_and_grad
 
 
 def _drives(param: StageParametrization, x, lines: dict[str, str]):
     return {target: param.packed(x, name, xp=jnp) for target, name in lines.items()}
+
+
+def _from_states(model, states):
+    """(final states (B, D, D), observables per interval (B, K, ...)) of states (B, K, D, D)."""
+    from ..simulation.integrate import observables
+
+    shape = (model.n_q, model.n_r, model.n_q, model.n_r)
+    obs = jax.vmap(jax.vmap(lambda s: observables(model, jnp.reshape(s, shape))))(states)
+    return states[:, -1], obs
 
 
 def _evolve_batch(model, rho0, drives, t_stop, dt, n_intervals):
@@ -50,24 +84,32 @@ def readout_reset_cost(param: StageParametrization, model, lines: dict[str, str]
     rho0[1, nr, nr] = 1.0
     n_int = max(1, int(round(param.duration / observe)))
 
-    def parts(x):
-        rho, obs = _evolve_batch(model, rho0, _drives(param, x, lines), param.duration, dt, n_int)
+    def figures(rho, obs):
         d = jnp.abs(obs["alpha"][0] - obs["alpha"][1])
         phi_read = jnp.max(1.0 - jnp.exp(-d / d0))
         fg = jnp.sqrt(jnp.maximum(jnp.real(rho[0, 0, 0]), 1e-30))
         fe = jnp.sqrt(jnp.maximum(jnp.real(rho[1, nr, nr]), 1e-30))
         return phi_read, fg, fe, jnp.max(d)
 
-    def cost(x):
-        phi_read, fg, fe, _ = parts(x)
+    def parts(x):
+        return figures(*_evolve_batch(model, rho0, _drives(param, x, lines), param.duration, dt, n_int))
+
+    def combine(phi_read, fg, fe, _):
         return 1.0 - phi_read * (w_g * fg + (1.0 - w_g) * fe)
+
+    def cost(x):
+        return combine(*parts(x))
+
+    def of_states(states):
+        return combine(*figures(*_from_states(model, states)))
 
     def describe(x):
         phi_read, fg, fe, dmax = (float(v) for v in jax.jit(parts)(jnp.asarray(x)))
-        return {"cost": 1.0 - phi_read * (w_g * fg + (1 - w_g) * fe), "phi_readout": phi_read,
+        return {"cost": combine(phi_read, fg, fe, dmax), "phi_readout": phi_read,
                 "resonator_reset_fidelity_g": fg, "resonator_reset_fidelity_e": fe, "max_iq_separation": dmax}
 
-    return StageCost(cost, param, model, dt, describe)
+    return StageCost(cost, param, model, dt, describe, rho0=rho0, drives_of=lambda x: _drives(param, x, lines),
+                     n_intervals=n_int, of_states=of_states)
 
 
 def population_cost(param: StageParametrization, model, lines: dict[str, str], ensemble: np.ndarray,
@@ -79,18 +121,22 @@ def population_cost(param: StageParametrization, model, lines: dict[str, str], e
     keep = np.zeros(nq)
     keep[list(keep_levels)] = 1.0
 
-    def populations(x):
-        rho, _ = _evolve_batch(model, rho0, _drives(param, x, lines), param.duration, dt, 1)
+    def kept(rho):
         diag = jnp.real(jnp.diagonal(rho, axis1=1, axis2=2)).reshape(-1, nq, nr).sum(axis=2)
         return diag @ keep
+
+    def populations(x):
+        return kept(_evolve_batch(model, rho0, _drives(param, x, lines), param.duration, dt, 1)[0])
 
     def cost(x):
         return 1.0 - jnp.mean(populations(x))
 
     def describe(x):
-        kept = np.asarray(jax.jit(populations)(jnp.asarray(x)))
-        out = {"cost": float(1.0 - kept.mean())}
-        out.update({f"kept_{label}": float(v) for label, v in zip(labels, kept)})
+        values = np.asarray(jax.jit(populations)(jnp.asarray(x)))
+        out = {"cost": float(1.0 - values.mean())}
+        out.update({f"kept_{label}": float(v) for label, v in zip(labels, values)})
         return out
 
-    return StageCost(cost, param, model, dt, describe)
+    return StageCost(cost, param, model, dt, describe, rho0=np.asarray(ensemble), n_intervals=1,
+                     drives_of=lambda x: _drives(param, x, lines),
+                     of_states=lambda states: 1.0 - jnp.mean(kept(states[:, -1])))

@@ -1,4 +1,4 @@
-"""L-BFGS-B on jax gradients, with bounds, progress bar, checkpoints and resume.
+"""L-BFGS-B on exact gradients (jax, or the fused kernels' adjoint: `StageCost.value_and_grad`), with bounds, progress bar, checkpoints and resume.
 
 The coordinates live in [0, 1]^n (see `parametrize`). A checkpoint (JSON) after every
 iteration holds the best x, its cost and the history, so an interrupted run resumes from
@@ -11,8 +11,6 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
-import jax
-import jax.numpy as jnp
 import numpy as np
 from scipy.optimize import minimize
 
@@ -43,10 +41,11 @@ def _load(checkpoint: Path | None, size: int):
 
 
 def optimise(cost: StageCost, *, maxiter: int = 60, seed: int = 0, jitter: float = 0.0, checkpoint: Path | None = None,
-             progress: bool = True, name: str = "stage") -> OptimisationResult:
-    """Minimise `cost` from the parametrisation's x0 (or a checkpoint's x)."""
+             progress: bool = True, name: str = "stage", backend: str | None = "auto") -> OptimisationResult:
+    """Minimise `cost` from the parametrisation's x0 (or a checkpoint's x); backend: the
+    gradient's ('auto', 'jax' or 'numba', see `StageCost.value_and_grad`)."""
     t0 = time.perf_counter()
-    value_and_grad = jax.jit(jax.value_and_grad(cost.fn))
+    value_and_grad = cost.value_and_grad(backend)
     x0 = cost.param.x0()
     if jitter:
         x0 = np.clip(x0 + jitter * np.random.default_rng(seed).standard_normal(x0.shape), 0.0, 1.0)
@@ -60,7 +59,7 @@ def optimise(cost: StageCost, *, maxiter: int = 60, seed: int = 0, jitter: float
     def fun(x):
         nonlocal evaluations
         evaluations += 1
-        v, g = value_and_grad(jnp.asarray(x))
+        v, g = value_and_grad(np.asarray(x, dtype=np.float64))
         v = float(v)
         if v < best["cost"]:
             best.update(x=np.array(x, dtype=np.float64), cost=v)

@@ -56,7 +56,10 @@ class StageParametrization:
         for k, (p, b) in enumerate(zip(self.initial, self.bounds)):
             line = qubit.lines[p.line]
             half = 0.5 * line.if_bandwidth
-            band_lo, band_hi = line.lo_frequency - half - p.frequency, line.lo_frequency + half - p.frequency
+            if line.lo_frequency is None:  # a free LO is chosen later to cover the tones (sampling.line_lo)
+                band_lo, band_hi = -math.inf, math.inf
+            else:
+                band_lo, band_hi = line.lo_frequency - half - p.frequency, line.lo_frequency + half - p.frequency
             ranges = {
                 "amplitude": (0.0, b.a_max),
                 "phase": (-math.pi, math.pi),

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Literal
 
 import yaml
-from pydantic import Field, ValidationError, model_validator
+from pydantic import BaseModel, Field, ValidationError, model_validator
 
 from ..conventions import TWO_PI, thermal_occupation
 from ..errors import SpecError
@@ -109,9 +109,11 @@ class MixerSpec(FrozenModel):
 class LineSpec(FrozenModel):
     """One AWG drive line with an IQ mixer and LO."""
 
-    target: Literal["transmon", "resonator"]
+    target: Literal["transmon", "resonator"] = Field(description="the mode this line drives: transmon or resonator")
     sample_rate: float = Field(gt=0.0, le=1000.0, description="AWG sample rate (GSa/s)")
-    lo_frequency: float = Field(ge=0.0, le=1000.0, description="LO frequency (GHz)")
+    lo_frequency: float | None = Field(
+        default=None, ge=0.0, le=1000.0,
+        description="LO frequency (GHz); leave it out and the compiler centres it on the line's tones")
     if_bandwidth: float = Field(
         gt=0.0, description="two-sided IF band (GHz): tones need |f - f_LO| <= if_bandwidth/2"
     )
@@ -165,9 +167,10 @@ class PipelineConfig(FrozenModel):
     """Which passes run: `disable` removes stages, `replace` maps a stage name to the plugin
     that should provide it, `options` passes keyword options to a stage."""
 
-    disable: tuple[str, ...] = ()
-    replace: dict[str, str] = Field(default_factory=dict)
-    options: dict[str, dict[str, float | int | str | bool]] = Field(default_factory=dict)
+    disable: tuple[str, ...] = Field(default=(), description="stages to leave out, e.g. [gap1]")
+    replace: dict[str, str] = Field(default_factory=dict, description="stage name -> plugin that provides it")
+    options: dict[str, dict[str, float | int | str | bool]] = Field(
+        default_factory=dict, description="stage name -> {option: value} (see demol plugins, docs/calibration.md)")
 
 
 class DeviceSpec(FrozenModel):
@@ -213,11 +216,58 @@ class DeviceSpec(FrozenModel):
         renaming a device or changing another stage's options keeps its calibrations."""
         return hashlib.sha256(self.canonical_json(exclude=("name", "pipeline")).encode()).hexdigest()
 
-    def to_yaml(self) -> str:
-        """YAML text of the spec, without unset optional fields."""
-        return yaml.safe_dump(
-            self.model_dump(mode="json", exclude_none=True), sort_keys=False, default_flow_style=False
-        )
+    def to_yaml(self, commented: bool = False) -> str:
+        """YAML text of the spec, without unset optional fields; with `commented`, every field
+        carries its meaning and unit as a comment, and decay and dephasing also as T1 and T2."""
+        data = self.model_dump(mode="json", exclude_none=True)
+        if not commented:
+            return yaml.safe_dump(data, sort_keys=False, default_flow_style=False)
+        return "\n".join(_commented_lines(self, data, 0)) + "\n"
+
+
+def _scalar(value: object) -> str:
+    text = yaml.safe_dump(value, default_flow_style=True).strip()
+    return text[:-4].rstrip() if text.endswith("\n...") else text.removesuffix("...").strip()
+
+
+def _times_comment(mode: "ModeSpec", key: str) -> str:
+    """T1 = 1/kappa and T2 = 1/(kappa/2 + gamma/4) of a mode, for its rate fields' comments."""
+    if key in ("decay_rate", "t1"):
+        return f"; T1 = {1e-3 / mode.kappa:.4g} us" if mode.kappa > 0 else "; no decay"
+    rate = 0.5 * mode.kappa + 0.25 * mode.gamma
+    return f"; T2 = {1e-3 / rate:.4g} us (0-1 coherence)" if rate > 0 else ""
+
+
+def _commented_lines(obj: object, data: dict, depth: int) -> list[str]:
+    pad = "  " * depth
+    fields = type(obj).model_fields if isinstance(obj, BaseModel) else {}
+    out = []
+    for key, value in data.items():
+        field = fields.get(key)
+        note = field.description if field is not None and field.description else ""
+        if isinstance(obj, ModeSpec) and key in ("decay_rate", "t1", "dephasing_rate", "t2"):
+            note += _times_comment(obj, key)
+        comment = f"  # {note}" if note else ""
+        child = getattr(obj, key, None) if isinstance(obj, BaseModel) else None
+        if isinstance(value, dict) and value:
+            out.append(f"{pad}{key}:{comment}")
+            if isinstance(child, BaseModel):
+                out.extend(_commented_lines(child, value, depth + 1))
+            elif isinstance(child, dict):
+                for name, item in value.items():
+                    member = child.get(name)
+                    if isinstance(item, dict) and isinstance(member, BaseModel):
+                        out.append(f"{pad}  {name}:")
+                        out.extend(_commented_lines(member, item, depth + 2))
+                    else:
+                        out.extend(f"{pad}  {line}" for line in yaml.safe_dump({name: item}, sort_keys=False).splitlines())
+            else:
+                out.extend(f"{pad}  {line}" for line in yaml.safe_dump(value, sort_keys=False).splitlines())
+        elif isinstance(value, (dict, list)):
+            out.append(f"{pad}{key}: {_scalar(value)}{comment}")
+        else:
+            out.append(f"{pad}{key}: {_scalar(value)}{comment}")
+    return out
 
 
 def format_validation_error(err: ValidationError, source: str) -> str:
@@ -273,8 +323,8 @@ def _reject_nonfinite(node: object, source: str, path: str) -> None:
             _reject_nonfinite(value, source, f"{path}.{i}")
 
 
-def load_device(name_or_path: str | Path) -> DeviceSpec:
-    """Load a built-in device by name ('paper') or a YAML/JSON spec file."""
+def read_spec_data(name_or_path: str | Path) -> tuple[object, str]:
+    """(parsed YAML/JSON data, source name) of a built-in device name or a spec file."""
     text_name = str(name_or_path)
     if text_name in builtin_device_names():
         path = _BUILTIN_DIR / f"{text_name}.yaml"
@@ -287,4 +337,11 @@ def load_device(name_or_path: str | Path) -> DeviceSpec:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
         raise SpecError(f"{path}: cannot read device spec: {exc}") from None
-    return device_from_data(_parse_text(text, str(path), path.suffix.lower()), str(path))
+    return _parse_text(text, str(path), path.suffix.lower()), str(path)
+
+
+def load_device(name_or_path: str | Path) -> DeviceSpec:
+    """Load a built-in device by name ('paper') or a YAML/JSON spec file of bare parameters (a
+    spec of measured values goes through `physics.fit.load_any_device`)."""
+    data, source = read_spec_data(name_or_path)
+    return device_from_data(data, source)

@@ -32,6 +32,7 @@ class CompileContext:
     store: CalibrationStore = field(default_factory=CalibrationStore)
     used_calibrations: dict[str, str] = field(default_factory=dict)
     uncalibrated: list[str] = field(default_factory=list)  # stages that fell back to their design
+    newly_calibrated: list[str] = field(default_factory=list)  # stages calibrated during this compile
 
     @property
     def qubit_name(self) -> str:
@@ -68,7 +69,13 @@ class CompileContext:
         if not self.calibrate:
             self.uncalibrated.append(self.current_pass)
             return None
+        if self.progress:
+            import sys
+
+            print(f"demol: note: no stored calibration for {self.current_pass} of this device: calibrating it now "
+                  f"(saved to {self.store.directories[0]})", file=sys.stderr, flush=True)
         pulses, info = design()
+        self.newly_calibrated.append(self.current_pass)
         record = CalibrationRecord(key=key, device_spec_hash=self.device.physics_hash(), qubit=self.qubit_name,
                                    stage=self.current_pass, duration=duration, pulses=tuple(pulses), figures=info,
                                    command=f"demol calibrate <device> --qubit {self.qubit_name}")

@@ -23,6 +23,7 @@ from .tones import baseband_from_packed, pack_pulses, pulses_for_line
 __all__ = [
     "common_duration",
     "check_if_band",
+    "line_lo",
     "precorrect_mixer",
     "apply_mixer",
     "quantise",
@@ -61,20 +62,49 @@ def common_duration(duration: float, lines: dict[str, LineSpec], max_duration: f
     return total
 
 
-def check_if_band(schedule: TimedSchedule, name: str, line: LineSpec) -> None:
-    """Every tone on the line must lie within the line's IF band around its LO."""
+#: A chosen LO is rounded to this grid (GHz): 1 MHz, what synthesisers set without fuss.
+LO_GRID = 1e-3
+
+
+def _line_tones(schedule: TimedSchedule, name: str) -> list[tuple[str, str, float]]:
+    """(stage, tone label, frequency GHz) of every tone on line `name`."""
+    return [(block.name, pulse.label, pulse.frequency) for block in schedule.blocks for pulse in block.pulses
+            if pulse.line == name]
+
+
+def line_lo(schedule: TimedSchedule, name: str, line: LineSpec) -> float:
+    """The line's LO (GHz): the spec's, or, where the spec leaves it free, the centre of the
+    line's tones (rounded to LO_GRID) when they fit in one IF band. Raises LegalisationError
+    listing every tone outside the band."""
+    tones = _line_tones(schedule, name)
     half = 0.5 * line.if_bandwidth
-    for block in schedule.blocks:
-        for pulse in block.pulses:
-            if pulse.line != name:
-                continue
-            offset = pulse.frequency - line.lo_frequency
-            if abs(offset) > half * (1.0 + 1e-12):
-                raise LegalisationError(
-                    f"line {name}: tone '{pulse.label}' of stage {block.name} at {pulse.frequency:.6g} GHz "
-                    f"is {offset:+.6g} GHz from the LO ({line.lo_frequency} GHz), outside the "
-                    f"+/-{half:.6g} GHz IF band"
-                )
+    if line.lo_frequency is not None:
+        lo = line.lo_frequency
+    elif not tones:
+        return 0.0
+    else:
+        lowest, highest = min(f for *_, f in tones), max(f for *_, f in tones)
+        lo = round(0.5 * (lowest + highest) / LO_GRID) * LO_GRID
+        if highest - lowest > line.if_bandwidth * (1.0 + 1e-12):
+            listed = "; ".join(f"'{label}' ({stage}) {f:.6g} GHz" for stage, label, f in sorted(tones, key=lambda x: x[2]))
+            raise LegalisationError(
+                f"line {name}: no LO covers its tones: they span {lowest:.6g}-{highest:.6g} GHz "
+                f"({highest - lowest:.6g} GHz), wider than the {line.if_bandwidth:.6g} GHz IF band. Tones: {listed}. "
+                "Use a line with a wider band, or drive the stages from separate lines")
+    outside = [(stage, label, f) for stage, label, f in tones if abs(f - lo) > half * (1.0 + 1e-12)]
+    if outside:
+        listed = "; ".join(f"'{label}' ({stage}) {f:.6g} GHz ({f - lo:+.6g})" for stage, label, f in outside)
+        fits = "" if max(f for *_, f in tones) - min(f for *_, f in tones) > line.if_bandwidth else (
+            "; leave lo_frequency out and the compiler picks one that covers every tone")
+        raise LegalisationError(
+            f"line {name}: {len(outside)} tone(s) outside the +/-{half:.6g} GHz IF band around the LO ({lo:.6g} GHz): "
+            f"{listed}{fits}")
+    return lo
+
+
+def check_if_band(schedule: TimedSchedule, name: str, line: LineSpec) -> None:
+    """Every tone on the line must lie within the line's IF band around its LO (`line_lo`)."""
+    line_lo(schedule, name, line)
 
 
 def precorrect_mixer(i: np.ndarray, q: np.ndarray, mixer: MixerSpec) -> tuple[np.ndarray, np.ndarray]:
@@ -110,11 +140,11 @@ def sample_line(
     allow_clipping: bool = False,
 ) -> SampledLine:
     """Sample line `name` of `schedule` over [0, duration) ns into a legal SampledLine."""
-    check_if_band(schedule, name, line)
+    lo = line_lo(schedule, name, line)
     n = int(round(duration * line.sample_rate))
     t = np.arange(n, dtype=np.float64) / line.sample_rate
     packed = pack_pulses(pulses_for_line(schedule, name))
-    b = baseband_from_packed(t, packed, TWO_PI * line.lo_frequency) / line.full_scale
+    b = baseband_from_packed(t, packed, TWO_PI * lo) / line.full_scale
     i, q = np.real(b).copy(), np.imag(b).copy()
     precorrected = False
     if line.mixer is not None and line.precorrect_mixer:
@@ -136,7 +166,7 @@ def sample_line(
         name=name,
         target=line.target,
         sample_rate=line.sample_rate,
-        lo_frequency=line.lo_frequency,
+        lo_frequency=lo,
         t0=0.0,
         scale=line.full_scale,
         i=i,

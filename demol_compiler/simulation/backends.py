@@ -3,7 +3,8 @@
 Two implementations of the same equations, step and time grid:
   'jax'   -- `integrate` (XLA): the reference, differentiable (`evolve`), runs on GPU;
   'numba' -- `fused` (optional dependency, `pip install "demol-compiler[fast]"`): about 2.5x
-             faster per state on CPU (docs/benchmarks.md), forward runs only.
+             faster per state on CPU (docs/benchmarks.md); gradients through its adjoint
+             (`adjoint`).
 'auto' picks numba when it is installed and jax runs on CPU, else jax. The environment
 variable DEMOL_SIM_BACKEND (jax | numba | auto) overrides the default of `simulate`.
 """

@@ -58,17 +58,34 @@ def split_drive(drive: Any) -> tuple[DriveKind, Any]:
     return DriveKind("packed"), drive
 
 
+#: Spectral floor of a played line's content: frequencies whose I/Q amplitude is below this
+#: fraction of the line's peak do not set the step. They are still integrated, at a phase per
+#: step at most the band edge's (1.13 rad at the default step on the paper device). The DAC's
+#: quantisation noise is such a floor: 1e-5 (transmon) and 1.4e-4 (resonator) of the peak per
+#: FFT bin on the shipped schedule, at every frequency up to the band edge.
+CONTENT_FLOOR = 1e-3
+
+
 def max_drive_frequency(drive: Any) -> float:
-    """Largest carrier angular frequency (rad/ns) a drive can contain: the packed tones'
-    omega, or LO + half the sample-rate band of a piecewise drive."""
+    """Largest carrier angular frequency (rad/ns) a drive contains: the packed tones' omega; for a
+    bandlimited piecewise drive, the largest |w_LO + 2 pi f| over the baseband frequencies f of its
+    I/Q whose amplitude exceeds CONTENT_FLOOR of the peak (its fine-grid spectrum), never more than
+    LO + half the sample-rate band; for a zero-order hold, LO + the hold rate's Nyquist band."""
     if drive is None:
         return 0.0
     if isinstance(drive, PiecewiseDrive):
+        if not (np.any(drive.coeff_i) or np.any(drive.coeff_q)):
+            return 0.0  # a silent line
         staircase = not (np.any(drive.coeff_i[:, 1:]) or np.any(drive.coeff_q[:, 1:]))
-        # bandlimited rule: fine grid h = 1 / (16 f_s), IQ band |f| <= f_s / 2 = 1 / (32 h);
-        # zero-order hold: no band limit, use the hold rate's Nyquist band pi / h
-        band = np.pi / drive.h if staircase else np.pi / (16.0 * drive.h)
-        return abs(drive.lo_omega) + band
+        if staircase:  # no band limit: the hold rate's Nyquist band pi / h
+            return abs(drive.lo_omega) + np.pi / drive.h
+        # bandlimited rule: fine grid h = 1 / (16 f_s), IQ band |f| <= f_s / 2 = 1 / (32 h)
+        band = np.pi / (16.0 * drive.h)
+        z = drive.coeff_i[:, 0] + 1j * drive.coeff_q[:, 0]
+        amplitude = np.abs(np.fft.fft(z))
+        omega = 2.0 * np.pi * np.fft.fftfreq(z.size, d=drive.h)
+        present = (amplitude > CONTENT_FLOOR * amplitude.max()) & (np.abs(omega) <= band)
+        return float(np.max(np.abs(drive.lo_omega + omega[present])))
     arr = np.asarray(drive)
     if arr.size == 0:
         return 0.0

@@ -1,5 +1,6 @@
-"""Fused CPU kernels (numba) for the forward solver: the same interaction-picture Lindblad
-right-hand side as `rhs` and the same fixed-step Verner 7(6) step as `integrate`.
+"""Fused CPU kernels (numba) for the solver: the same interaction-picture Lindblad right-hand
+side as `rhs` and the same fixed-step Verner 7(6) step as `integrate`, forward (`interval`) and
+reverse (`record_stages`, `adjoint_steps`: the discrete adjoint that `adjoint` drives).
 
 Why a second implementation: XLA's CPU code for this right-hand side runs every complex
 shifted term as its own scalar loop (about 10 us per term on 15,625 elements, measured on our
@@ -43,7 +44,7 @@ from numba import types
 from numba.core import cgutils
 from numba.extending import intrinsic
 
-__all__ = ["interval", "barrier", "ABORT", "SYNC_SIZE", "CAN_YIELD"]
+__all__ = ["interval", "record_stages", "adjoint_steps", "barrier", "ABORT", "SYNC_SIZE", "CAN_YIELD"]
 
 _JIT = dict(fastmath=True, nogil=True, cache=True)
 
@@ -249,3 +250,135 @@ def interval(tid, nthreads, sync, y, times, dt, omega_q, omega_r, a_mat, b_vec, 
             err_sq[tid, s] = acc
         _combine_rows(y, ks, b_vec, n_sol, dt, y, lo, hi)
     return True
+
+
+# --- reverse mode: the discrete adjoint of the Verner step (driven by `adjoint`) -------------
+#
+# The forward map of one step is real-linear on Hermitian matrices; its adjoint under
+# <A, B> = Re Tr(A^dag B) is the Heisenberg-picture Lindbladian L^dag(lam) = i[H, lam] + sum_c
+# (c^dag lam c - {c^dag c, lam} / 2), run through the transposed Runge-Kutta combinations. i[H, lam]
+# is the forward Hamiltonian part with H negated (g, omega_q, omega_r -> -g, -omega_q, -omega_r;
+# m + m^dag is the commutator on Hermitian input); the anti-commutator and dephasing diagonal is
+# real, so self-adjoint; each jump c rho c^dag becomes c^dag lam c with conjugated phases.
+
+
+@nb.njit(**_JIT)
+def _rhs(yi, out, t, oq, orr, g, nq, nr, sq, sr, w_tr, consts, diag, u, m, cvec, c_dn, w):
+    """out = L(t) yi, the forward right-hand side on all rows (one thread)."""
+    d = nq * nr
+    _stage_coefficients(t, cvec, c_dn, nq, nr, sq, sr, w_tr, consts)
+    _u_rows(yi, u, 0, d, cvec, nq, nr)
+    _m_rows(yi, u, m, 0, d, oq, orr, cvec, nq, nr, g)
+    _out_rows(yi, m, out, 0, d, c_dn, w, nq, nr, consts, diag)
+
+
+@nb.njit(**_JIT)
+def _adjoint_out(lam, m, out, c_dn, w, nq, nr, consts, diag):
+    """out = m + m^dag + diag o lam + the adjoint jumps c^dag lam c (m = i H lam, from _m_rows with
+    H negated; c_dn from _stage_coefficients at the stage's time)."""
+    kq_dn, kq_up, kr_dn, kr_up = consts[3], consts[4], consts[5], consts[6]
+    d = nq * nr
+    up_ratio = kq_up / kq_dn if kq_dn != 0.0 else 0.0
+    for a in range(d):
+        for k in range(d):
+            out[a, k] = m[a, k] + np.conj(m[k, a]) + diag[a, k] * lam[a, k]
+        i = a // nr
+        if kq_dn != 0.0 and i > 0:  # adjoint of a_q rho a_q^dag: a_q^dag lam a_q
+            for k in range(d - nr):
+                out[a, k + nr] += np.conj(c_dn[i - 1, k]) * lam[a - nr, k]
+        if up_ratio != 0.0 and i < nq - 1:  # adjoint of a_q^dag rho a_q: a_q lam a_q^dag
+            for k in range(d - nr):
+                out[a, k] += up_ratio * c_dn[i, k] * lam[a + nr, k + nr]
+        if kr_dn != 0.0 and a > 0 and w[a - 1] != 0.0:  # adjoint of a_r rho a_r^dag
+            ca = kr_dn * w[a - 1]
+            for k in range(d - 1):
+                out[a, k + 1] += (ca * w[k]) * lam[a - 1, k]
+        if kr_up != 0.0 and a < d - 1 and w[a] != 0.0:  # adjoint of a_r^dag rho a_r
+            cb = kr_up * w[a]
+            for k in range(d - 1):
+                out[a, k] += (cb * w[k]) * lam[a + 1, k + 1]
+
+
+@nb.njit(**_JIT)
+def _drive_overlaps(kbar, y, cvec, nq, nr):
+    """(<kbar, -i[X_q(t), y]>, <kbar, -i[X_r(t), y]>) for Hermitian kbar and y: 2 Im Tr(kbar X y)
+    each, the derivatives of the stage's cost share by the two drive values (cvec at t)."""
+    d = nq * nr
+    zq = 0j
+    zr = 0j
+    for a in range(d):
+        q = a // nr
+        r = a % nr
+        q_lo = cvec[q] if q < nq - 1 else 0j
+        q_up = np.conj(cvec[q - 1]) if q > 0 else 0j
+        r_lo = cvec[nq - 1 + r] if r < nr - 1 else 0j
+        r_up = np.conj(cvec[nq - 2 + r]) if r > 0 else 0j
+        qa = a + nr if q < nq - 1 else a
+        qb = a - nr if q > 0 else a
+        ra = a + 1 if r < nr - 1 else a
+        rb = a - 1 if r > 0 else a
+        for k in range(d):
+            cb = np.conj(kbar[a, k])
+            zq += cb * (q_lo * y[qa, k] + q_up * y[qb, k])
+            zr += cb * (r_lo * y[ra, k] + r_up * y[rb, k])
+    return 2.0 * zq.imag, 2.0 * zr.imag
+
+
+@nb.njit(**_JIT)
+def record_stages(y, times, dt, omega_q, omega_r, a_mat, b_vec, n_st, nq, nr, sq, sr, w_tr, consts, diag,
+                  stages, ks, m, u, cvec, c_dn, w):
+    """Advance y (D, D) in place by times.shape[0] steps (one thread, the same arithmetic as
+    `interval`) and keep every stage input: stages[s, i] = y_s + dt sum_j a_ij k_j."""
+    d = nq * nr
+    g = consts[0]
+    for s in range(times.shape[0]):
+        for i in range(n_st):
+            _combine_rows(y, ks, a_mat[i], i, dt, stages[s, i], 0, d)
+            _rhs(stages[s, i], ks[i], times[s, i], omega_q[s, i], omega_r[s, i], g, nq, nr, sq, sr, w_tr, consts,
+                 diag, u, m, cvec, c_dn, w)
+        _combine_rows(y, ks, b_vec, n_st, dt, y, 0, d)
+
+
+@nb.njit(**_JIT)
+def adjoint_steps(ybar, stages, times, dt, omega_q, omega_r, a_mat, b_vec, n_st, nq, nr, sq, sr, w_tr, consts,
+                  diag, lam, kbar, m, u, cvec, c_dn, w, grad_q, grad_r):
+    """Pull the cotangent ybar (D, D, Hermitian) back through the steps whose stage inputs
+    `record_stages` kept, last step first, in place; grad_q/grad_r (steps, n_st) receive the
+    cotangents of the drive values omega_q/omega_r. lam (n_st, D, D): work buffer for the
+    pulled-back stage cotangents; kbar, m, u: (D, D) work buffers."""
+    d = nq * nr
+    g = consts[0]
+    for s in range(times.shape[0] - 1, -1, -1):
+        for i in range(n_st - 1, -1, -1):
+            # kbar_i = dt (b_i ybar + sum_{l > i} a_li lam_l)
+            active = b_vec[i] != 0.0
+            for el in range(i + 1, n_st):
+                if a_mat[el, i] != 0.0:
+                    active = True
+            if not active:  # stage i feeds nothing (Verner's column 1): no cotangent
+                grad_q[s, i] = 0.0
+                grad_r[s, i] = 0.0
+                for a in range(d):
+                    for k in range(d):
+                        lam[i, a, k] = 0.0
+                continue
+            cb = dt * b_vec[i]
+            for a in range(d):
+                for k in range(d):
+                    kbar[a, k] = cb * ybar[a, k]
+                for el in range(i + 1, n_st):
+                    c = dt * a_mat[el, i]
+                    if c != 0.0:
+                        for k in range(d):
+                            kbar[a, k] += c * lam[el, a, k]
+            _stage_coefficients(times[s, i], cvec, c_dn, nq, nr, sq, sr, w_tr, consts)
+            gq, gr = _drive_overlaps(kbar, stages[s, i], cvec, nq, nr)
+            grad_q[s, i] = gq
+            grad_r[s, i] = gr
+            _u_rows(kbar, u, 0, d, cvec, nq, nr)
+            _m_rows(kbar, u, m, 0, d, -omega_q[s, i], -omega_r[s, i], cvec, nq, nr, -g)
+            _adjoint_out(kbar, m, lam[i], c_dn, w, nq, nr, consts, diag)
+        for a in range(d):
+            for i in range(n_st):
+                for k in range(d):
+                    ybar[a, k] += lam[i, a, k]

@@ -50,15 +50,42 @@ def write_figures(schedule, run, directory: Path) -> dict[str, Path]:
 def _rows(node, prefix=""):
     if isinstance(node, dict):
         for k, v in node.items():
-            if k == "definitions":
+            if k in ("definitions", "judgement"):
                 continue
             yield from _rows(v, f"{prefix}{k}.")
     else:
         yield prefix[:-1], node
 
 
+_MARK_STYLE = {True: ("PASS", "#1a7f37", "#dafbe1"), False: ("FAIL", "#cf222e", "#ffebe9"), None: ("-", "#57606a", "#ffffff")}
+
+
+def _judgement_table(rows: list[dict]) -> str:
+    """The figures that matter, readout first, each with the paper's number and our goal and a
+    coloured PASS / FAIL mark."""
+    from .targets import format_value
+
+    def cell(ok):
+        text, fg, bg = _MARK_STYLE[ok]
+        return f'<td style="color:{fg};background:{bg};font-weight:bold">{text}</td>'
+
+    body = "\n".join(
+        f"<tr><td>{html.escape(r['label'])}</td><td><b>{html.escape(format_value(r['value'], r['unit']))}</b></td>"
+        f"<td>{html.escape(format_value(r['paper'], r['unit']))}</td>{cell(r['meets_paper'])}"
+        f"<td>{html.escape(format_value(r['goal'], r['unit']))}</td>{cell(r['meets_goal'])}</tr>"
+        for r in rows)
+    verdict_ok = all(r["meets_paper"] is not False for r in rows)
+    verdict = ("every figure reaches the paper's number" if verdict_ok else
+               "FAILS the paper's number on: " + ", ".join(r["label"] for r in rows if r["meets_paper"] is False))
+    return (f'<p class="verdict" style="font-size:1.2em"><b>Verdict:</b> {html.escape(verdict)}.</p>'
+            "<table><tr><th>figure</th><th>measured</th><th>paper</th><th></th><th>our goal</th><th></th></tr>"
+            f"{body}</table>")
+
+
 def write_html(report: dict, figures: dict[str, Path], path: Path) -> Path:
-    """One HTML file with the report's numbers and every figure embedded (base64 PNG)."""
+    """One HTML file: the judged figures first (targets and marks), then every number of the
+    report and every figure embedded (base64 PNG)."""
+    judged = _judgement_table(report.get("judgement", []))
     rows = "\n".join(
         f"<tr><td>{html.escape(k)}</td><td>{html.escape(f'{v:.6g}' if isinstance(v, float) else json.dumps(v))}</td></tr>"
         for k, v in _rows(report)
@@ -73,8 +100,10 @@ def write_html(report: dict, figures: dict[str, Path], path: Path) -> Path:
     page = f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>demol verify: {html.escape(str(report.get('device')))}</title>
 <style>body{{font-family:sans-serif;max-width:1100px;margin:2em auto}}table{{border-collapse:collapse}}
-td{{border:1px solid #ccc;padding:2px 8px;font-family:monospace}}img{{max-width:100%}}</style></head>
+td,th{{border:1px solid #ccc;padding:2px 8px;font-family:monospace}}img{{max-width:100%}}</style></head>
 <body><h1>Verification report</h1><p>Mode: {html.escape(str(report.get('mode')))}. Model: {html.escape(str(report.get('model')))}.</p>
+{judged}
+<h2>All numbers</h2>
 <table>{rows}</table><ul>{defs}</ul>
 {''.join(imgs)}
 </body></html>

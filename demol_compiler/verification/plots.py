@@ -36,27 +36,37 @@ def _save(fig, path: Path) -> Path:
 
 
 def plot_envelopes(schedule: SampledSchedule, path: Path) -> Path:
-    """Envelope E (dashed) and DRAG quadrature drag*E' (solid) of every tone, one panel per
-    stage and line (the paper's Figs. 3c, 5b-c, 6b-c)."""
-    blocks = [b for b in schedule.timed.blocks if b.pulses]
-    lines = [line.name for line in schedule.lines]
-    fig, axes = plt.subplots(len(blocks), len(lines), figsize=(5.0 * len(lines), 2.6 * len(blocks)), squeeze=False)
-    for r, block in enumerate(blocks):
+    """One panel per stage and line that plays in it (no empty panels): the played samples as the
+    AWG outputs them, |I + iQ| x full scale (rad/ns, grey: the sum of the line's tones, with
+    their beats), under each tone's envelope E (dashed) and DRAG quadrature drag*E' (solid)
+    (the paper's Figs. 3c, 5b-c, 6b-c)."""
+    lines = {line.name: line for line in schedule.lines}
+    panels = [(block, name) for block in schedule.timed.blocks if block.pulses for name in lines
+              if any(p.line == name for p in block.pulses)]
+    ncols = 2 if len(panels) > 1 else 1
+    nrows = max(1, -(-len(panels) // ncols))
+    fig, axes = plt.subplots(nrows, ncols, figsize=(6.0 * ncols, 2.8 * nrows), squeeze=False)
+    for ax in axes.flat[len(panels):]:
+        ax.remove()
+    for ax, (block, name) in zip(axes.flat, panels):
+        line = lines[name]
+        t = line.t0 + np.arange(line.i.size) / line.sample_rate
+        inside = (t >= block.start) & (t < block.start + block.duration)
+        played = np.abs(line.i[inside] + 1j * line.q[inside]) * line.scale
+        ax.fill_between(t[inside], 0.0, played, color="0.8", step="post", label="played |I+iQ| (samples)")
         tau = np.linspace(0.0, block.duration, 1000)
-        for c, line in enumerate(lines):
-            ax = axes[r, c]
-            for k, p in enumerate([p for p in block.pulses if p.line == line]):
-                e = p.envelope
-                colour = f"C{k}"
-                ax.plot(block.start + tau, flat_top_erf(tau, e.amplitude, e.t0, e.t1, e.t_rise), "--", color=colour,
-                        label=f"{p.label} E ({p.frequency:.4f} GHz)")
+        for k, p in enumerate([p for p in block.pulses if p.line == name]):
+            e = p.envelope
+            colour = f"C{k}"
+            ax.plot(block.start + tau, flat_top_erf(tau, e.amplitude, e.t0, e.t1, e.t_rise), "--", color=colour,
+                    label=f"{p.label} E ({p.frequency:.4f} GHz)")
+            if p.drag:
                 ax.plot(block.start + tau, p.drag * flat_top_erf_derivative(tau, e.amplitude, e.t0, e.t1, e.t_rise),
-                        "-", color=colour, label=f"{p.label} DRAG")
-            ax.set_title(f"{block.name} - {line}", fontsize=9)
-            ax.set_xlabel("t (ns)")
-            ax.set_ylabel("rad/ns")
-            if ax.lines:
-                ax.legend(fontsize=7)
+                        "-", color=colour, lw=0.8, label=f"{p.label} DRAG")
+        ax.set_title(f"{block.name} - {name} ({line.target})", fontsize=9)
+        ax.set_xlabel("t (ns)")
+        ax.set_ylabel("rad/ns")
+        ax.legend(fontsize=7, loc="upper right")
     return _save(fig, path)
 
 
@@ -75,9 +85,14 @@ def plot_spectrum(schedule: SampledSchedule, transitions: Transitions, path: Pat
         "ge": transitions.ge, "ef": transitions.ef, "f0-g1 (swap)": transitions.f0_g1,
         "f1-g2 (leak)": transitions.f1_g2, "r|g": transitions.resonator_g,
     }
-    for k, (name, f0) in enumerate(marks.items()):
+    placed: list[float] = []
+    for name, f0 in sorted(marks.items(), key=lambda kv: kv[1]):
         ax.axvline(f0, color="0.4", ls=":", lw=0.8)
-        ax.text(f0, 1.0, f" {name}", rotation=90, va="top", fontsize=7, transform=ax.get_xaxis_transform())
+        # labels of marks closer than 0.1 GHz (f0-g1 and f1-g2 are 8 MHz apart) go side by side
+        crowd = sum(abs(f0 - f) < 0.1 for f in placed)
+        placed.append(f0)
+        ax.text(f0 + 0.06 * crowd, 1.0, f" {name} {f0:.4f}", rotation=90, va="top", fontsize=7,
+                transform=ax.get_xaxis_transform())
     ax.set_xlim(4.5, 11.0)
     ax.set_xlabel("frequency (GHz)")
     ax.set_ylabel("|FFT of Omega(t)| (rad/ns)")

@@ -231,6 +231,11 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
             "speedup_vs_passive": "time for |e> to decay passively (kappa_q, thermal) to the protocol's residual excitation from e, over the schedule duration",
         },
     }
+    from .targets import judge
+
+    report["judgement"] = judge(report)
+    report["definitions"]["judgement"] = ("each figure beside the paper's number and our goal (verification/targets.py "
+                                          "cites them); meets_* is true where the figure reaches it")
     run = VerifyRun(report=report, full=full, stage1=stage1, readout=readout)
     if plots_dir is not None:
         from .figures import write_figures

@@ -1,0 +1,110 @@
+"""Measured-parameter specs: `physics.fit` returns the paper's Table 1 from the paper model's own
+dressed values, converts times and temperatures, refuses what no bare model reproduces, and the
+CLI (`demol device fit`, compile with a measured spec) follows the one-line error rules."""
+
+import copy
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from demol_compiler.errors import SpecError
+from demol_compiler.model.device import load_device
+from demol_compiler.physics.fit import fit_device, load_any_device
+from demol_compiler.physics.spectrum import transitions
+
+EXAMPLE = Path(__file__).resolve().parent.parent / "docs" / "examples" / "measured_paper.yaml"
+
+
+@pytest.fixture(scope="module")
+def measured():
+    return yaml.safe_load(EXAMPLE.read_text())
+
+
+def test_example_holds_the_paper_models_dressed_values(measured, paper):
+    tr = transitions(paper, "q0")
+    m = measured["qubits"]["q0"]["measured"]
+    assert (m["qubit_frequency"], m["anharmonicity"], m["resonator_frequency"], m["chi"]) == (
+        tr.ge, tr.ef - tr.ge, tr.resonator_g, tr.chi)
+
+
+def test_fit_returns_table_one(measured, paper):
+    fit = fit_device(measured)
+    got, ref = fit.device.qubit("q0"), paper.qubit("q0")
+    pairs = [(got.transmon.frequency, 7.86), (got.transmon.anharmonicity, -0.264), (got.resonator.frequency, 6.02),
+             (got.coupling, 0.13), (got.transmon.kappa, ref.transmon.kappa), (got.transmon.gamma, ref.transmon.gamma),
+             (got.resonator.kappa, ref.resonator.kappa), (got.resonator.gamma, ref.resonator.gamma),
+             (fit.device.bath_temperature, 0.05)]
+    for value, table in pairs:
+        assert value == pytest.approx(table, rel=1e-6)
+    assert max(abs(m - v) for m, v in fit.residuals["q0"].values()) < 1e-9
+    assert fit.device.qubit("q0").lines == ref.lines
+
+
+def test_other_forms_of_the_same_measurement(measured, paper):
+    """resonator_frequency_e instead of chi, resonator_t1 instead of the linewidth, the
+    transmon's residual excited population instead of the temperature."""
+    tr = transitions(paper, "q0")
+    data = copy.deepcopy(measured)
+    m = data["qubits"]["q0"]["measured"]
+    del m["chi"], m["resonator_linewidth"]
+    m["resonator_frequency_e"] = tr.resonator_e
+    m["resonator_t1"] = 1.0 / paper.qubit("q0").resonator.kappa
+    n = tr.n_th_transmon
+    del data["bath_temperature"]
+    data["residual_excited_population"] = n / (1 + 2 * n)
+    got = fit_device(data).device
+    assert got.qubit("q0").coupling == pytest.approx(0.13, rel=1e-6)
+    assert got.qubit("q0").resonator.kappa == pytest.approx(paper.qubit("q0").resonator.kappa, rel=1e-12)
+    assert got.bath_temperature == pytest.approx(0.05, rel=1e-6)
+
+
+@pytest.mark.parametrize("change, message", [
+    ({"chi": +0.0015}, "no bare transmon-resonator model reproduces"),  # wrong sign for this detuning
+    ({"chi": -0.4}, "no bare transmon-resonator model reproduces"),     # far beyond any coupling
+    ({"t2": 9000.0}, "exceeds 2 T1"),
+    ({"anharmonicity": 0.2}, "must be negative"),
+    ({"chi": None}, "give exactly one of chi or resonator_frequency_e"),
+    ({"qubit_freq": 7.0}, "unknown field(s) qubit_freq"),
+])
+def test_inconsistent_measurements_fail_clearly(measured, change, message):
+    data = copy.deepcopy(measured)
+    m = data["qubits"]["q0"]["measured"]
+    for key, value in change.items():
+        if value is None:
+            m.pop(key)
+        else:
+            m[key] = value
+    with pytest.raises(SpecError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        fit_device(data)
+
+
+def test_bare_specs_load_unchanged(paper):
+    device, fit = load_any_device("paper")
+    assert fit is None and device == paper
+
+
+def _demol(*args, cwd):
+    return subprocess.run([sys.executable, "-m", "demol_compiler.cli", *args], cwd=cwd, capture_output=True, text=True)
+
+
+def test_cli_device_fit_and_its_errors(tmp_path):
+    out = tmp_path / "bare.yaml"
+    ok = _demol("device", "fit", str(EXAMPLE), "--out", str(out), cwd=tmp_path)
+    assert ok.returncode == 0, ok.stderr
+    assert "residual" in ok.stderr and out.exists()
+    fitted = load_device(out)
+    assert math.isclose(fitted.qubit("q0").coupling, 0.13, rel_tol=1e-6)
+    bad = copy.deepcopy(yaml.safe_load(EXAMPLE.read_text()))
+    bad["qubits"]["q0"]["measured"]["chi"] = 0.0015
+    bad_file = tmp_path / "bad.yaml"
+    bad_file.write_text(yaml.safe_dump(bad))
+    failed = _demol("device", "fit", str(bad_file), "--out", str(tmp_path / "never.yaml"), cwd=tmp_path)
+    assert failed.returncode == 2 and not (tmp_path / "never.yaml").exists()
+    lines = failed.stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("demol: error:") and "reproduces" in lines[0]
+    missing = _demol("device", "fit", cwd=tmp_path)
+    assert missing.returncode == 2 and missing.stderr.startswith("demol: error:")
