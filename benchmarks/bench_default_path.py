@@ -7,7 +7,7 @@ Ours: `verification.verify.simulate_schedule` (what `demol simulate --t-start ..
 runs) with its defaults: the played (reconstructed) drives, the default step, the embedded error
 estimate, observations every OBSERVE_EVERY ns; only the progress bar is off. QuTiP 5 `mesolve`:
 vern7 at rtol 1e-6, atol 1e-8, sparse operators, the block's analytic tones as a plain-Python
-coefficient (as in bench_lindblad.py). Seconds per simulated ns come from the difference of the
+coefficient (as in bench_lindblad.py), on the schedule's clock from the block's start. Seconds per simulated ns come from the difference of the
 two windows (start-up removed), each the median of --repeats runs. The accuracy of our default
 step is the trace distance of the final state to a run at a quarter of the step (same drives).
 """
@@ -55,7 +55,9 @@ def main(argv=None) -> int:
                                 progress=False)
         return time.perf_counter() - t0, res
 
-    tones = pack_pulses([(0.0, block.duration, p) for p in block.pulses if p.line == schedule.timed.qubit + ".xy"])
+    # the block's tones on the schedule's own clock (their carrier phases are referenced to t = 0 of
+    # the schedule), integrated by QuTiP from t = block.start: H0 does not depend on time
+    tones = pack_pulses([(block.start, block.duration, p) for p in block.pulses if p.line == schedule.timed.qubit + ".xy"])
     hd, xq, _ = lab_hamiltonian_parts(model)
     csr = lambda m: qutip.Qobj(m).to("csr")  # noqa: E731
     h = [csr(hd), [csr(xq), packed_coefficient(tones)]]
@@ -65,7 +67,7 @@ def main(argv=None) -> int:
 
     def theirs(window):
         t0 = time.perf_counter()
-        out = qutip.mesolve(h, rho0, [0.0, window], c_ops, options=opts)
+        out = qutip.mesolve(h, rho0, [block.start, block.start + window], c_ops, options=opts)
         return time.perf_counter() - t0, out.final_state.full()
 
     def medians(fn):
@@ -90,14 +92,20 @@ def main(argv=None) -> int:
     dt_ref = default_dt(model, played) / 4.0
     ref = simulate(model, played, ["f"], long_, dt=dt_ref, observe_every=None, error_estimate=False, progress=False)
     report["trace_distance_default_step_vs_quarter_step"] = trace_distance(mine[long_][2].final_rho[0], ref.final_rho[0])
-    # both final states in the lab frame
-    report["trace_distance_ours_vs_qutip_analytic"] = trace_distance(mine[long_][2].final_rho[0], qt[long_][2])
+    # accuracy class: ours on the same analytic tones as QuTiP, at the default step of the played run
+    # (played and analytic drives differ by the DAC's quantisation, 0.0023 rad/ns steps on this line)
+    analytic = {"transmon": pack_pulses([(0.0, block.duration, p) for p in block.pulses
+                                         if p.line == schedule.timed.qubit + ".xy"]), "resonator": None}
+    same = simulate(model, analytic, ["f"], long_, dt=mine[long_][2].dt, observe_every=None, progress=False)
+    report["trace_distance_ours_vs_qutip_same_tones"] = trace_distance(same.final_rho[0], qt[long_][2])
+    report["trace_distance_played_vs_analytic_tones"] = trace_distance(mine[long_][2].final_rho[0], same.final_rho[0])
     report["loadavg_end"] = os.getloadavg()
     print(f"Stage II window from |f,0>, 5 x 25, windows {short:g} / {long_:g} ns, medians of {args.repeats}: "
           f"QuTiP {per_ns['qutip']:.3f} s/ns, ours ({report['backend']}, dt {report['dt_ns']:.5f} ns) "
           f"{per_ns['ours']:.4f} s/ns: {report['ratio']:.1f}x; default step vs a quarter step: trace distance "
-          f"{report['trace_distance_default_step_vs_quarter_step']:.1e}; ours (played) vs QuTiP (analytic tones): "
-          f"{report['trace_distance_ours_vs_qutip_analytic']:.1e}")
+          f"{report['trace_distance_default_step_vs_quarter_step']:.1e}; ours vs QuTiP on the same analytic tones: "
+          f"{report['trace_distance_ours_vs_qutip_same_tones']:.1e} (played vs analytic tones, ours: "
+          f"{report['trace_distance_played_vs_analytic_tones']:.1e}, the DAC's quantisation)")
     if args.json:
         args.json.write_text(json.dumps(report, indent=2))
     return 0

@@ -335,6 +335,16 @@ def _cmd_verify(args: argparse.Namespace) -> int:
         import dataclasses
 
         schedule = dataclasses.replace(schedule, device=_load_device(args.device))
+    if not args.quiet:
+        from .verification.verify import estimate_seconds, fast_levels
+
+        q = schedule.device.qubit(schedule.timed.qubit)
+        levels = args.levels or (fast_levels(q) if args.fast else (q.transmon.levels, q.resonator.levels))
+        seconds = estimate_seconds(schedule, levels, args.shots, len(args.also_eta), backend)
+        if seconds is not None:
+            print(f"demol: verify: expect about {max(1, round(seconds / 60))} min on this machine "
+                  f"({levels[0]} x {levels[1]} levels, {args.shots} SME shots); --fast takes a quick look",
+                  file=sys.stderr, flush=True)
     run = verify_schedule(schedule, levels=args.levels, shots=args.shots, eta=args.eta, seed=args.seed,
                           fast=args.fast, progress=not args.quiet, plots_dir=args.plots, backend=backend,
                           extra_etas=tuple(args.also_eta))
@@ -345,6 +355,8 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     fid = ", ".join(f"{k}: {v:.4f}" for k, v in r["reset_fidelity"].items())
     print(f"wrote {args.out}: {r['duration_ns']:.0f} ns, reset fidelity {fid}" + (f" [fast mode, {r['levels'][0]} x {r['levels'][1]} levels]" if args.fast else ""))
     print("\n".join(judgement_lines(r["judgement"])))
+    if r["truncation_check"]["warning"]:
+        print(f"demol: warning: {r['truncation_check']['warning']}", file=sys.stderr)
     return 0
 
 
@@ -375,7 +387,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--calibrate", action="store_true", help=argparse.SUPPRESS)  # now the default; kept for old scripts
     p.set_defaults(func=_cmd_compile)
 
-    p = sub.add_parser("calibrate", help="calibrate the stages of a device and store the result")
+    p = sub.add_parser("calibrate", help="calibrate the stages of a device and store the result (1-2 min on 2 cores for the paper device)")
     p.add_argument("device")
     p.add_argument("--qubit", required=True)
     p.add_argument("--store", default=None, metavar="DIR", help="calibration directory (default: the user store)")
@@ -422,7 +434,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_readout)
 
-    p = sub.add_parser("verify", help="check a schedule end to end: fidelities, readout, figures")
+    p = sub.add_parser("verify", help="check a schedule end to end: fidelities, readout, figures (5 x 25, 600 shots: about 5-6 min on 2 cores; it prints its own estimate)")
     p.add_argument("file")
     p.add_argument("--device", default=None, help="simulate on this device spec instead of the one in the file")
     p.add_argument("--levels", type=_levels, default=None, help="truncation N_Q,N_R (default: the spec's)")

@@ -173,3 +173,19 @@ def test_renaming_the_device_or_another_stages_options_keeps_the_calibration(pap
     assert "readout_reset=uncalibrated" in got.provenance.calibration
     changed = paper.model_copy(update={"bath_temperature": 0.06})
     assert changed.physics_hash() != paper.physics_hash()
+
+
+def test_a_sideband_beyond_the_converged_range_is_capped_and_said(paper):
+    """A coupling that would need a tone above E_MAX_CONVERGED gets the E_MAX_CONVERGED tone instead,
+    with a notice; every design reports its resonance at one more transmon level."""
+    from demol_compiler.calibration.design import E_MAX_CONVERGED, converged_sideband
+
+    amp, res, info = converged_sideband(paper, "q0", (2, 0), (0, 1), 0.08)
+    assert amp == E_MAX_CONVERGED and res.coupling < 0.08 and "above the 5 rad/ns" in info["notice"]
+    assert info["floquet_levels"] == [5, 8] and info["check_levels"] == [6, 8]
+    assert info["converged"] == (info["resonance_shift_ghz"] <= info["shift_tolerance_ghz"])
+    assert ("warning" in info) == (not info["converged"])
+    # the shipped Stage II design is inside the range and converged (0.14 MHz, docs/calibration.md)
+    amp, res, info = converged_sideband(paper, "q0", (2, 0), (0, 1), 0.6 * paper.qubit("q0").resonator.kappa)
+    assert amp < E_MAX_CONVERGED and "notice" not in info and info["converged"]
+    assert info["resonance_shift_ghz"] < 3e-4

@@ -243,6 +243,36 @@ def test_ctrl_c_stops_verify_at_once_and_leaves_no_file(compiled, tmp_path):
     assert not out.exists()
 
 
+@pytest.mark.parametrize("command", ["simulate", "readout", "calibrate", "compile"])
+def test_ctrl_c_stops_every_long_command_at_once(compiled, tmp_path, command):
+    """SIGINT during simulate, readout, calibrate and the calibration of compile: exit 130 within
+    5 s, the interrupted line on stderr, no output file and no calibration record."""
+    import signal
+    import time
+
+    changed = tmp_path / "changed.yaml"
+    changed.write_text((ROOT / "demol_compiler" / "devices" / "paper.yaml").read_text().replace(
+        "coupling: 0.13", "coupling: 0.131"))
+    store = tmp_path / "store"
+    args = {
+        "simulate": ["simulate", str(compiled / "s.h5"), "--initial", "g,e", "--quiet", "--out", str(tmp_path / "o.json")],
+        "readout": ["readout", str(compiled / "s.h5"), "--shots", "600", "--quiet", "--out", str(tmp_path / "o.json")],
+        "calibrate": ["calibrate", str(changed), "--qubit", "q0", "--store", str(store)],
+        "compile": ["compile", str(changed), "--qubit", "q0", "--out", str(tmp_path / "o.h5")],
+    }[command]
+    env = {**os.environ, "DEMOL_CALIBRATION_DIR": str(store)}
+    p = subprocess.Popen([sys.executable, "-m", "demol_compiler.cli", *args], stderr=subprocess.PIPE, text=True, env=env)
+    time.sleep(9.0)
+    assert p.poll() is None, f"{command} ended before the interrupt"
+    sent = time.perf_counter()
+    p.send_signal(signal.SIGINT)
+    assert p.wait(timeout=5.0) == 130
+    assert time.perf_counter() - sent < 5.0
+    assert "demol: interrupted" in p.stderr.read()
+    assert not any(tmp_path.glob("o.*"))
+    assert not any(store.glob("*.json")) if store.exists() else True
+
+
 def test_calibration_is_never_dropped_in_silence(tmp_path, capsys):
     """A renamed copy of the paper device compiles with the shipped calibration (same samples,
     no notice); a physically changed copy compiled with --no-calibrate gets one notice line and

@@ -110,3 +110,31 @@ def test_fast_mode_keeps_the_transmon_levels():
     assert fast_levels(q) == (q.transmon.levels, 12) == (5, 12)
     small = q.model_copy(update={"resonator": q.resonator.model_copy(update={"levels": 8})})
     assert fast_levels(small) == (5, 8)
+
+
+def test_report_judges_against_paper_and_goal_readout_first(verified):
+    d, _, r = verified
+    rows = r["judgement"]
+    assert rows[0]["figure"] == "readout.snr" and rows[0]["paper"] == 4.45 and rows[0]["goal"] == 5.2
+    for row in rows:
+        value, paper, higher = row["value"], row["paper"], row["higher_is_better"]
+        if paper is not None:
+            assert row["meets_paper"] == (value >= paper if higher else value <= paper)
+    by = {row["figure"]: row for row in rows}
+    assert by["reset_fidelity.e"]["value"] == r["reset_fidelity"]["e"]
+    page = (d / "plots" / "report.html").read_text()
+    assert page.index("Verdict") < page.index("All numbers") and ("PASS" in page or "FAIL" in page)
+
+
+def test_truncation_check_runs_one_more_transmon_level(verified):
+    _, _, r = verified
+    check = r["truncation_check"]
+    assert check["levels"] == [4, 6]
+    for label, value in check["reset_fidelity"].items():
+        assert check["change"][label] == pytest.approx(value - r["reset_fidelity"][label], abs=1e-15)
+    assert check["max_abs_change"] == max(abs(v) for v in check["change"].values())
+    from demol_compiler.verification.verify import TRUNCATION_WARNING
+
+    assert (check["warning"] is None) == (check["max_abs_change"] <= TRUNCATION_WARNING)
+    # 3 transmon levels cannot hold the f0-g1 reset's dynamics: the check sees it
+    assert check["max_abs_change"] > TRUNCATION_WARNING and "not converged at 3 levels" in check["warning"]

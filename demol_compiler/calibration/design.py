@@ -36,10 +36,17 @@ from ..pulses.builders import EDGE_RISES, flat_top_tone
 
 __all__ = [
     "FLOQUET_LEVELS", "G_MAX_FRACTION", "chain_residual", "lambda_couplings", "swap_coupling",
-    "sideband_tone_amplitude", "design_qubit_reset", "design_leakage_removal",
+    "sideband_tone_amplitude", "converged_sideband", "floquet_levels", "E_MAX_CONVERGED", "RESONANCE_SHIFT_TOLERANCE",
+    "design_qubit_reset", "design_leakage_removal",
 ]
 
-FLOQUET_LEVELS = (5, 8)
+FLOQUET_LEVELS = (5, 8)  # (transmon, resonator); the transmon's are the spec's when it has more
+#: Strongest sideband tone (rad/ns) whose Floquet resonance stays truncation-converged on the paper
+#: device (docs/calibration.md); a stronger one is capped here and the coupling lowered with it.
+E_MAX_CONVERGED = 5.0
+#: A resonance that moves by more than this fraction of the sideband coupling g~/2pi with one more
+#: transmon level is reported as not converged.
+RESONANCE_SHIFT_TOLERANCE = 0.1
 #: Sideband couplings are capped at this fraction of kappa_r: stronger ones need drives
 #: (E > ~5 rad/ns) whose Floquet resonances stop being truncation-converged and isolated.
 G_MAX_FRACTION = 0.6  # resonances converged to ~0.1 MHz against (6, 8) at E ~ 4.6 rad/ns
@@ -102,15 +109,50 @@ def swap_coupling(kappa: float, duration: float, g_max: float, gamma: float = 0.
     return float(min(abs(best.x[0]), g_max)), float(math.exp(best.fun))
 
 
-def sideband_tone_amplitude(device: DeviceSpec, qubit: str, upper, lower, coupling: float, levels=FLOQUET_LEVELS):
+def floquet_levels(device: DeviceSpec, qubit: str) -> tuple[int, int]:
+    """Levels of the Floquet searches: FLOQUET_LEVELS, with the spec's transmon levels if more."""
+    return max(FLOQUET_LEVELS[0], device.qubit(qubit).transmon.levels), FLOQUET_LEVELS[1]
+
+
+def sideband_tone_amplitude(device: DeviceSpec, qubit: str, upper, lower, coupling: float, levels=None):
     """Envelope E (rad/ns) and Floquet resonance of the tone that gives sideband coupling
     `coupling` (rad/ns) on upper <-> lower. Starts from the Schrieffer-Wolff estimate and
-    corrects it once by the Floquet-measured coupling (g~ is linear in E to first order)."""
+    corrects it once by the Floquet-measured coupling (g~ is linear in E to first order).
+    levels: default `floquet_levels`."""
     q = device.qubit(qubit)
+    levels = levels or floquet_levels(device, qubit)
     e0 = sideband_amplitude(q.g, q.transmon.delta, q.transmon.omega - q.resonator.omega, coupling)
     first = sideband_resonance(device, qubit, upper, lower, e0, levels=levels)
     amp = e0 * coupling / first.coupling
     return amp, sideband_resonance(device, qubit, upper, lower, amp, levels=levels)
+
+
+def converged_sideband(device: DeviceSpec, qubit: str, upper, lower, coupling: float):
+    """(E, resonance, convergence info) of the sideband tone for `coupling`, kept inside the
+    converged range: a tone above E_MAX_CONVERGED is replaced by the E_MAX_CONVERGED one (a weaker
+    coupling, said in info['notice']); the resonance is recomputed with one more transmon level,
+    and a shift above RESONANCE_SHIFT_TOLERANCE x g~/2pi is said in info['warning']."""
+    levels = floquet_levels(device, qubit)
+    amp, res = sideband_tone_amplitude(device, qubit, upper, lower, coupling, levels)
+    info: dict = {"floquet_levels": list(levels), "requested_coupling": coupling}
+    if amp > E_MAX_CONVERGED:
+        info["notice"] = (f"the sideband coupling {coupling:.4g} rad/ns needs a {amp:.2f} rad/ns tone, above the "
+                          f"{E_MAX_CONVERGED:g} rad/ns whose resonances stay truncation-converged: using "
+                          f"{E_MAX_CONVERGED:g} rad/ns (a weaker coupling, a slower reset)")
+        amp = E_MAX_CONVERGED
+        res = sideband_resonance(device, qubit, upper, lower, amp, levels=levels)
+    check_levels = (levels[0] + 1, levels[1])
+    check = sideband_resonance(device, qubit, upper, lower, amp, levels=check_levels)
+    shift = abs(check.frequency - res.frequency)
+    tolerance = RESONANCE_SHIFT_TOLERANCE * res.coupling / (2 * math.pi)
+    info.update(check_levels=list(check_levels), resonance_shift_ghz=shift, shift_tolerance_ghz=tolerance,
+                converged=bool(shift <= tolerance))
+    if shift > tolerance:
+        info["warning"] = (f"the f{upper[0]}-g{lower[1]}-type sideband resonance at {amp:.2f} rad/ns moves by "
+                           f"{1e3 * shift:.2f} MHz with one more transmon level ({check_levels[0]}), more than "
+                           f"{1e3 * tolerance:.2f} MHz (a tenth of its coupling): not truncation-converged; raise "
+                           "transmon.levels in the spec")
+    return amp, res, info
 
 
 def _effective_length(duration: float, t_rise: float) -> float:
@@ -124,9 +166,9 @@ def design_qubit_reset(device: DeviceSpec, qubit: str, *, duration: float, t_ris
     kappa, gamma = q.resonator.kappa, q.resonator.gamma
     flat = _effective_length(duration, t_rise)
     c1, g, residual = lambda_couplings(kappa, flat, g_max_fraction * kappa, gamma)
-    amp_swap, swap = sideband_tone_amplitude(device, qubit, (2, 0), (0, 1), g)
+    amp_swap, swap, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
     f_ef = stark_shifted_transition(device, qubit, (2, 0), (1, 0), amp_swap, swap.frequency,
-                                    partners=((0, 1),), levels=FLOQUET_LEVELS)
+                                    partners=((0, 1),), levels=floquet_levels(device, qubit))
     amp_ef = math.sqrt(2.0) * c1
     line = q.line_for("transmon")[0]
     pulses = (
@@ -134,7 +176,7 @@ def design_qubit_reset(device: DeviceSpec, qubit: str, *, duration: float, t_ris
         flat_top_tone(line, "swap", amp_swap, duration, swap.frequency, t_rise),
     )
     info = {"c1": c1, "g_swap": swap.coupling, "model_residual": residual, "swap_frequency": swap.frequency,
-            "ef_frequency": f_ef, "amp_swap": amp_swap, "amp_ef": amp_ef}
+            "ef_frequency": f_ef, "amp_swap": amp_swap, "amp_ef": amp_ef, **convergence}
     return pulses, info
 
 
@@ -145,8 +187,9 @@ def design_leakage_removal(device: DeviceSpec, qubit: str, *, duration: float, t
     kappa, gamma = q.resonator.kappa, q.resonator.gamma
     flat = _effective_length(duration, t_rise)
     g, residual = swap_coupling(kappa, flat, g_max_fraction * kappa, gamma, photons=1)
-    amp, res = sideband_tone_amplitude(device, qubit, (2, 0), (0, 1), g)
+    amp, res, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
     line = q.line_for("transmon")[0]
     pulses = (flat_top_tone(line, "swap", amp, duration, res.frequency, t_rise),)
-    info = {"g_swap": res.coupling, "model_residual": residual, "swap_frequency": res.frequency, "amp_swap": amp}
+    info = {"g_swap": res.coupling, "model_residual": residual, "swap_frequency": res.frequency, "amp_swap": amp,
+            **convergence}
     return pulses, info

@@ -76,6 +76,12 @@ class CompileContext:
                   f"(saved to {self.store.directories[0]})", file=sys.stderr, flush=True)
         pulses, info = design()
         self.newly_calibrated.append(self.current_pass)
+        import sys
+
+        for kind in ("notice", "warning"):  # a design says plainly where it is limited
+            if info.get(kind):
+                print(f"demol: {'note' if kind == 'notice' else 'warning'}: {self.current_pass}: {info[kind]}",
+                      file=sys.stderr, flush=True)
         record = CalibrationRecord(key=key, device_spec_hash=self.device.physics_hash(), qubit=self.qubit_name,
                                    stage=self.current_pass, duration=duration, pulses=tuple(pulses), figures=info,
                                    command=f"demol calibrate <device> --qubit {self.qubit_name}")

@@ -134,13 +134,15 @@ def run_readout(
     max_dt: float = 1.0 / 128,
     record_dt: float = 1.0,
     workers: int = 1,
+    bar_position: int | None = None,
 ) -> ReadoutResult:
     """Simulate `shots` single-shot records of the `stage` block window of a
     SampledSchedule (shots // 2 from |g,0> and shots // 2 from |e,0>; the paper's 600 =
     2 x 300), with the drives the AWG plays (reconstruct_line of every line under the
     schedule's rule), and analyse them (see `analysis`). `levels` = (N_q, N_r) defaults to
     the spec's (5 x 25). Trajectory i of state s uses the PRNG stream (seed, s, i), so
-    results depend on the seed only, not on batch_size or workers."""
+    results depend on the seed only, not on batch_size or workers. bar_position: the tqdm row
+    of the progress bar when other bars run at the same time (`demol verify`)."""
     import jax
     from tqdm.auto import tqdm
 
@@ -182,7 +184,8 @@ def run_readout(
             out[s]["sig"][i] = res.signal[j]
         jumps.extend(res.jumps[: len(batch)].tolist())
 
-    bar = tqdm(total=len(batches), desc=f"readout {stage} eta={eta}", unit="batch", disable=not progress)
+    bar = tqdm(total=len(batches), desc=f"readout {stage} eta={eta}", unit="batch", disable=not progress,
+               position=bar_position, leave=bar_position is None)
     if workers > 1:
         from concurrent.futures import ThreadPoolExecutor
 

@@ -161,7 +161,7 @@ class AdjointGradient:
         for n0, steps, ends in self.segments:
             checkpoints.append(y.copy())
             sl = slice(n0, n0 + steps)
-            runner.advance(y, self.times[sl], oq[sl], orr[sl], threads=1)
+            runner.advance(y, self.times[sl], oq[sl], orr[sl], threads=1, first_step=n0)
             if ends:
                 observed.append(y.copy())
         return checkpoints, np.stack(observed)

@@ -23,9 +23,10 @@ from .result import SimulationResult
 __all__ = ["simulate", "default_dt", "fastest_frequency", "DT_PHASE", "trace_distance"]
 
 #: Default step: dt = DT_PHASE / (fastest interaction-picture angular frequency), i.e. this
-#: many radians of the fastest phase per step (chosen from the convergence study in
-#: docs/simulator.md: final-state error ~1e-7 per 2 ns, well inside 1e-5 over 20 ns).
-DT_PHASE = 1.0
+#: many radians of the fastest phase per step. 1.3 rad is the matched-accuracy step of
+#: benchmarks/bench_lindblad.py (final-state trace distance to a converged run <= 1e-5 over 20 ns
+#: of the 3 rad/ns sideband and the readout tone, 5 x 25); docs/simulator.md has the study.
+DT_PHASE = 1.3
 
 
 def _as_pair(drives) -> tuple[Any, Any]:
@@ -198,7 +199,8 @@ def _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_err
                 for n0 in range(start, start + steps_per_obs, _NUMBA_BLOCK_STEPS):
                     steps = min(_NUMBA_BLOCK_STEPS, start + steps_per_obs - n0)
                     times = runner.stage_times(n0, steps)
-                    err += runner.advance(rho, times, kq.evaluate(times, pqb, xp=np), kr.evaluate(times, prb, xp=np))
+                    err += runner.advance(rho, times, kq.evaluate(times, pqb, xp=np), kr.evaluate(times, prb, xp=np),
+                                          first_step=n0)
                 obs.append(_observe_numpy(model, rho.reshape(1, nq, nr, nq, nr)))
                 if (k + 1) % chunk == 0:
                     advance_bar(1)

@@ -161,9 +161,11 @@ class NumbaRunner:
         return tb.stage_times(n0, steps, self.dt, self.n_st)
 
     def advance(self, rho: np.ndarray, times: np.ndarray, omega_q: np.ndarray, omega_r: np.ndarray,
-                threads: int | None = None) -> float:
+                threads: int | None = None, first_step: int = 0) -> float:
         """Advance rho (D, D, complex128, C-contiguous) in place by times.shape[0] steps;
-        times: their stage times (`stage_times`), omega_q/omega_r the drives there; returns the summed embedded error estimate (0 without). The rows
+        times: their stage times (`stage_times` from step index first_step), omega_q/omega_r the drives
+        there; returns the summed embedded error estimate (0 without; sampled every
+        tableau.ERROR_STRIDE-th global step and counted that many times, as `integrate`). The rows
         are split between `threads` threads (default: as many of this runner's as there are
         idle cores, `_cores`)."""
         from .fused import ABORT, SYNC_SIZE
@@ -182,7 +184,7 @@ class NumbaRunner:
                 u, cvec, c_dn = self.private[tid]
                 return self._fused.interval(tid, team, sync, rho, ts, self.dt, oq, orr, self.a, self.b,
                                             self.e, self.n_st, tb.N_STAGES_SOLUTION, self.with_error,
-                                            m.n_q, m.n_r, self.sq, self.sr, self.w_tr, self.consts, self.diag,
+                                            int(first_step), tb.ERROR_STRIDE, m.n_q, m.n_r, self.sq, self.sr, self.w_tr, self.consts, self.diag,
                                             self.ks, self.yi2, self.m, err_sq, u, cvec, c_dn, self.w)
 
             if team == 1:
@@ -210,7 +212,9 @@ class NumbaRunner:
         finally:
             if threads is None:
                 _cores.release(team)
-        return self.dt * float(np.sum(np.sqrt(err_sq.sum(axis=0)))) if self.with_error else 0.0
+        if not self.with_error:
+            return 0.0
+        return tb.ERROR_STRIDE * self.dt * float(np.sum(np.sqrt(err_sq.sum(axis=0))))
 
 
 _local = threading.local()

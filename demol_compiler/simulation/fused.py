@@ -208,14 +208,16 @@ def _combine_rows(y, ks, coeffs, n, scale, out, lo, hi):
 
 @nb.njit(**_JIT)
 def interval(tid, nthreads, sync, y, times, dt, omega_q, omega_r, a_mat, b_vec, e_vec, n_st, n_sol,
-             with_error, nq, nr, sq, sr, w_tr, consts, diag, ks, yi2, m, err_sq, u, cvec, c_dn, w):
+             with_error, first_step, err_stride, nq, nr, sq, sr, w_tr, consts, diag, ks, yi2, m, err_sq, u, cvec,
+             c_dn, w):
     """Thread tid of a team of nthreads: advance its rows of y (D, D) in place by
     times.shape[0] Verner steps of size dt; times (steps, n_st): the stage times (ns,
     `tableau.stage_times`), omega_q/omega_r: the drive values (rad/ns) at them. Shared by the
     team: sync (see the barrier above, zeroed before the call), y, ks (n_st, D, D), yi2 (2, D, D),
     m (D, D), err_sq (nthreads, steps): this thread's part of the squared Frobenius norm of each
-    step's embedded error estimate (divided by dt^2). Private: u (D, D), cvec, c_dn. Returns
-    False if the team was aborted (sync[ABORT])."""
+    step's embedded error estimate (divided by dt^2), on the steps whose global index
+    first_step + s is divisible by err_stride (0 on the others, whose error stage is skipped).
+    Private: u (D, D), cvec, c_dn. Returns False if the team was aborted (sync[ABORT])."""
     d = nq * nr
     lo = (d * tid) // nthreads
     hi = (d * (tid + 1)) // nthreads
@@ -223,9 +225,13 @@ def interval(tid, nthreads, sync, y, times, dt, omega_q, omega_r, a_mat, b_vec, 
     u_hi = hi + 1 if hi < d else d
     g = consts[0]
     arrivals = 0
+    parity = 0  # the stage input buffer alternates at every stage computed (steps have 9 or 10)
     for s in range(times.shape[0]):
-        for i in range(n_st):
-            yi = yi2[(s * n_st + i) % 2] if nthreads > 1 else yi2[0]
+        sampled = with_error and (first_step + s) % err_stride == 0
+        n_here = n_st if sampled else n_sol
+        for i in range(n_here):
+            yi = yi2[parity] if nthreads > 1 else yi2[0]
+            parity = 1 - parity
             _combine_rows(y, ks, a_mat[i], i, dt, yi, lo, hi)
             if nthreads > 1:
                 arrivals += 1
@@ -239,7 +245,7 @@ def interval(tid, nthreads, sync, y, times, dt, omega_q, omega_r, a_mat, b_vec, 
                 if not barrier(sync, arrivals * nthreads):
                     return False
             _out_rows(yi, m, ks[i], lo, hi, c_dn, w, nq, nr, consts, diag)
-        if with_error:
+        if sampled:
             acc = 0.0
             for a in range(lo, hi):
                 for k in range(d):
@@ -248,6 +254,8 @@ def interval(tid, nthreads, sync, y, times, dt, omega_q, omega_r, a_mat, b_vec, 
                         v += e_vec[j] * ks[j, a, k]
                     acc += v.real * v.real + v.imag * v.imag
             err_sq[tid, s] = acc
+        elif with_error:
+            err_sq[tid, s] = 0.0
         _combine_rows(y, ks, b_vec, n_sol, dt, y, lo, hi)
     return True
 

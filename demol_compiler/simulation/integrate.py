@@ -40,7 +40,8 @@ def make_interval(model: LindbladModel, kind_q: DriveKind, kind_r: DriveKind, st
                   with_error: bool):
     """f(rho, n0, params_q, params_r) -> (rho', err): `steps` Verner-7 steps from step index n0.
     err is the sum over steps of the Frobenius norm of the embedded (6th-order) local-error
-    estimate (0 when with_error is False)."""
+    estimate, evaluated on every tableau.ERROR_STRIDE-th global step and counted that many times
+    (0 when with_error is False)."""
     rhs = make_rhs(model)
     n_st = tb.N_STAGES if with_error else tb.N_STAGES_SOLUTION
     a = jnp.asarray(tb.A[:n_st, :n_st])
@@ -55,7 +56,7 @@ def make_interval(model: LindbladModel, kind_q: DriveKind, kind_r: DriveKind, st
 
         def step(carry, xs):
             y, err = carry
-            ts, dq, dr = xs
+            ts, dq, dr, idx = xs
 
             # stages as a scan over a real (n_st, 2, ...) buffer (re, im): one copy of the RHS
             # in the program (unrolled stages make XLA fuse and recompute them: 10x slower),
@@ -71,12 +72,14 @@ def make_interval(model: LindbladModel, kind_q: DriveKind, kind_r: DriveKind, st
 
             ks, _ = jax.lax.scan(stage, jnp.zeros((n_st, 2) + y.shape, jnp.float64), jnp.arange(n_st))
             y_new = y + dt * combine(b, ks)
-            if with_error:
+            if with_error:  # sampled on every ERROR_STRIDE-th global step, as the fused kernel
                 de = dt * combine(e, ks)
-                err = err + jnp.sqrt(jnp.sum(jnp.abs(de) ** 2))
+                sampled = (idx % tb.ERROR_STRIDE) == 0
+                err = err + jnp.where(sampled, tb.ERROR_STRIDE * jnp.sqrt(jnp.sum(jnp.abs(de) ** 2)), 0.0)
             return (y_new, err), None
 
-        (rho, err), _ = jax.lax.scan(step, (rho, jnp.zeros((), jnp.float64)), (times, oq, orr))
+        steps_idx = n0 + jnp.arange(steps)
+        (rho, err), _ = jax.lax.scan(step, (rho, jnp.zeros((), jnp.float64)), (times, oq, orr, steps_idx))
         return rho, err
 
     return interval

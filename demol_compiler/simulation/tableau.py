@@ -10,11 +10,15 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["ORDER", "C", "A", "B", "B_HAT", "N_STAGES", "N_STAGES_SOLUTION", "stage_times"]
+__all__ = ["ORDER", "C", "A", "B", "B_HAT", "N_STAGES", "N_STAGES_SOLUTION", "ERROR_STRIDE", "stage_times"]
 
 ORDER = 7
 N_STAGES = 10
 N_STAGES_SOLUTION = 9
+#: The embedded error estimate is evaluated on every ERROR_STRIDE-th step (global step index
+#: divisible by it) and counted ERROR_STRIDE times: the tenth stage and the error pass cost about
+#: a quarter of a step, so an estimate on every step made the default path ~25 % slower.
+ERROR_STRIDE = 4
 
 C = np.array([
     0.0,

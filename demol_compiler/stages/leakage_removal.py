@@ -14,13 +14,13 @@ from ..calibration.design import design_leakage_removal
 from ..model.schedule import StageBlock
 from ..physics.spectrum import ac_stark_transitions
 from ..pipeline.hookspecs import PassRegistration, hookimpl
-from .common import flat_top_tone, sideband_amplitude
+from .common import flat_top_tone, sideband_amplitude, tau_r_window
 
 OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: uncalibrated design only
 
 
 def build(ctx) -> StageBlock:
-    window = ctx.option("duration", 200.0)
+    window = ctx.option("duration", tau_r_window(ctx, 2.0))  # 200 ns on the paper device
     t_rise = ctx.option("t_rise", 4.0)
     calibrated = ctx.calibrated(
         lambda: design_leakage_removal(ctx.device, ctx.qubit_name, duration=window, t_rise=t_rise), window, {"t_rise": t_rise}

@@ -16,18 +16,18 @@ from ..calibration.design import design_qubit_reset
 from ..model.schedule import StageBlock
 from ..physics.spectrum import ac_stark_transitions
 from ..pipeline.hookspecs import PassRegistration, hookimpl
-from .common import flat_top_tone, sideband_amplitude
+from .common import flat_top_tone, sideband_amplitude, tau_r_window
 
 OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: uncalibrated design only
 #: ns; the paper uses 400 ns. 500 ns measured better from |e> (98.8 -> 99.1 %, 5 x 10) at equal
 #: length of the whole protocol (gap2 is 100 ns instead of 200 ns, see gap_insertion); 450 ns
 #: since Stage I grew to 200 ns for its conditional-displacement readout, so that the
 #: protocol stays 1.0 us (5 x 25 verify: P(g) from e 98.68 % with that Stage I).
-DEFAULT_DURATION = 450.0
+DEFAULT_DURATION_TAU_R = 4.5  # x tau_r = 2 pi / kappa_r: 450 ns on the paper device
 
 
 def build(ctx) -> StageBlock:
-    window = ctx.option("duration", DEFAULT_DURATION)
+    window = ctx.option("duration", tau_r_window(ctx, DEFAULT_DURATION_TAU_R))
     t_rise = ctx.option("t_rise", 4.0)
     calibrated = ctx.calibrated(
         lambda: design_qubit_reset(ctx.device, ctx.qubit_name, duration=window, t_rise=t_rise), window, {"t_rise": t_rise}

@@ -35,6 +35,8 @@ TARGETS = (
     Target(("reset_fidelity", "e"), "P(g) at the end, from e", 0.971, 0.995, unit="%"),
     Target(("reset_fidelity", "e+0.1f"), "P(g) at the end, from e + 0.1 f", 0.963, 0.995, unit="%"),
     Target(("duration_ns",), "schedule length (ns)", None, 1000.0, higher_is_better=False),
+    Target(("truncation_check", "max_abs_change"), "P(g) change, one more transmon level", None, 0.002,
+           higher_is_better=False, unit="%"),
 )
 
 

@@ -10,6 +10,9 @@ samples by its reconstruction rule (`simulation.drives_from_schedule`). Runs:
                   coherent): fidelity P_g + P_e at the end of the block (paper's C_II)
   Stage III alone from |g,0> and |e,0>: P_g at the end of the block
   SME readout     of Stage I (`demol_compiler.readout.run_readout`)
+  truncation      the full protocol again with one more transmon level (and the resonator at
+                  FAST_RESONATOR_LEVELS, converged to 1e-5 on the paper schedule): the change
+                  of every P(g), with a warning above TRUNCATION_WARNING
 Stage-alone runs use the schedule's own drives on a clock shifted to the block start
 (`pulses.reconstruction.shift_drive`, exact).
 """
@@ -27,7 +30,7 @@ from ..calibration.ensembles import RESIDUAL_F, superposition
 from ..model.schedule import SampledSchedule
 from ..pulses.reconstruction import shift_drive
 
-__all__ = ["FULL_INITIAL", "FAST_RESONATOR_LEVELS", "fast_levels", "VerifyRun", "verify_schedule", "simulate_schedule", "stage_checks"]
+__all__ = ["estimate_seconds", "FULL_INITIAL", "FAST_RESONATOR_LEVELS", "TRUNCATION_WARNING", "truncation_check_levels", "fast_levels", "VerifyRun", "verify_schedule", "simulate_schedule", "stage_checks"]
 
 FULL_INITIAL = ("g", "e", "e+0.1f")
 #: Resonator levels of `--fast` (the transmon keeps the spec's levels: cutting them changed
@@ -39,8 +42,54 @@ def fast_levels(qubit) -> tuple[int, int]:
     """(N_q, N_r) of `demol verify --fast`: the spec's transmon levels, at most
     FAST_RESONATOR_LEVELS resonator levels."""
     return qubit.transmon.levels, min(FAST_RESONATOR_LEVELS, qubit.resonator.levels)
+#: Largest change of a final P(g) under one more transmon level before the report warns.
+TRUNCATION_WARNING = 0.002
+
+
+def truncation_check_levels(levels: tuple[int, int]) -> tuple[int, int]:
+    """(N_q + 1, min(N_r, FAST_RESONATOR_LEVELS)): the truncation of verify's check run."""
+    return levels[0] + 1, min(levels[1], FAST_RESONATOR_LEVELS)
+
+
 OBSERVE_EVERY = 1.0  # ns, also the default of `demol simulate`
 STAGE_I_OBSERVE = 0.25  # ns
+
+
+#: Cost of one SME trajectory step relative to one Lindblad step at the same truncation (fused
+#: kernels, 5 x 25: 2.80 us against 1.31 ms on one core; docs/benchmarks.md).
+SSE_STEP_RATIO = 2.80e-6 / 1.31e-3
+
+
+def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: int, extra_etas: int = 0,
+                     backend: str | None = None) -> float | None:
+    """A rough wall time (s) of `verify_schedule` on this machine, from 16 timed steps of the fused
+    kernel at `levels` and the step counts of every run, shared over the cores; None when the
+    backend is not numba (jax's cost per step is not timed here)."""
+    from ..simulation import build_model, default_dt, drives_from_schedule
+    from ..simulation import tableau as tb
+    from ..simulation.backends import NumbaRunner, core_budget, resolve_backend
+
+    if resolve_backend(backend) != "numba":
+        return None
+    model = build_model(schedule.device, schedule.timed.qubit, levels)
+    dt = default_dt(model, drives_from_schedule(schedule))
+    runner = NumbaRunner(model, dt, True, 1)
+    rho = np.zeros((model.dim, model.dim), np.complex128)
+    rho[0, 0] = 1.0
+    times = tb.stage_times(0, 16, dt, runner.n_st)
+    zeros = np.zeros_like(times)
+    runner.advance(rho, times[:2], zeros[:2], zeros[:2], threads=1)  # load the compiled kernel
+    t0 = time.perf_counter()
+    runner.advance(rho, times, zeros, zeros, threads=1)
+    step = (time.perf_counter() - t0) / 16
+    blocks = {b.name: b.duration for b in schedule.timed.blocks}
+    state_ns = len(FULL_INITIAL) * schedule.duration + 2 * blocks.get("readout_reset", 0.0) \
+        + blocks.get("leakage_removal", 0.0) + 2 * blocks.get("qubit_reset", 0.0)
+    check = truncation_check_levels(levels)
+    state_ns += len(FULL_INITIAL) * schedule.duration * (check[0] * check[1] / model.dim) ** 2
+    sse_steps = shots * (1 + extra_etas) * blocks.get("readout_reset", 0.0) * 128.0  # max_dt = 1/128 ns
+    work = state_ns / dt * step + sse_steps * step * SSE_STEP_RATIO * model.dim / 125.0
+    return work / max(1, core_budget())
 
 
 @dataclass
@@ -170,7 +219,8 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
     model = build_model(schedule.device, schedule.timed.qubit, levels)
     # The full run, the stage-alone checks and the SME readout are independent: they run
     # concurrently (threads; each simulation releases the GIL), so both cores stay busy while
-    # the full run's third state would otherwise run alone. Only the full run shows a bar.
+    # the full run's third state would otherwise run alone. The full run and each SME readout
+    # show a bar (the short stage-alone and truncation runs do not).
     from concurrent.futures import ThreadPoolExecutor
 
     b1 = _block(schedule, "readout_reset")
@@ -178,15 +228,19 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
         full_job = pool.submit(simulate_schedule, schedule, FULL_INITIAL, levels=levels, progress=progress,
                                backend=backend)
         stages_job = pool.submit(stage_checks, schedule, model, levels, backend)
+        check_levels = truncation_check_levels(levels)
+        check_job = pool.submit(simulate_schedule, schedule, FULL_INITIAL, levels=check_levels, progress=False,
+                                backend=backend, observe_every=None, error_estimate=False)
         readout_job = None
         extra_jobs = []
         if b1 is not None and shots > 0:
             readout_job = pool.submit(run_readout, schedule, shots=shots, eta=eta, seed=seed, levels=levels,
-                                      progress=False)
+                                      progress=progress, bar_position=1)
             extra_jobs = [pool.submit(run_readout, schedule, shots=shots, eta=float(x), seed=seed, levels=levels,
-                                      progress=False) for x in extra_etas]
+                                      progress=progress, bar_position=2 + k) for k, x in enumerate(extra_etas)]
         full = full_job.result()
         stages, stage1, stage_runs = stages_job.result()
+        check = check_job.result()
         readout = readout_job.result() if readout_job is not None else None
         extra_readouts = [job.result() for job in extra_jobs]
     errors = [float(x) for run in (full, *stage_runs) if run.integration_error is not None
@@ -198,6 +252,15 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
         if extra_readouts:
             readout_report["other_eta"] = [_readout_entry(x) for x in extra_readouts]
 
+    checked = {label: float(check.populations[k, -1, 0]) for k, label in enumerate(FULL_INITIAL)}
+    change = {label: checked[label] - reset[label] for label in FULL_INITIAL}
+    worst = max(abs(v) for v in change.values())
+    truncation = {
+        "levels": list(check_levels), "reset_fidelity": checked, "change": change, "max_abs_change": worst,
+        "warning": None if worst <= TRUNCATION_WARNING else (
+            f"P(g) changes by up to {100 * worst:.2f} % with one more transmon level ({check_levels[0]}): the result "
+            f"is not converged at {levels[0]} levels; raise transmon.levels or weaken the strongest drive"),
+    }
     residual_e = 1.0 - reset["e"]
     passive = _passive_time(schedule, residual_e)
     report = {
@@ -207,6 +270,7 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
         "readout": readout_report,
         "levels": list(levels),
         "integration_error": max(errors) if errors else None,
+        "truncation_check": truncation,
         "simulator_backend": full.backend,
         "speedup_vs_passive": None if math.isinf(passive) else float(passive / schedule.duration),
         "passive_decay_time_ns": None if math.isinf(passive) else float(passive),
@@ -228,6 +292,7 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
             "leakage_removal.fidelity": "P_g + P_e after leakage_removal from coherent |f>(sqrt .80|0>+sqrt .15|1>+sqrt .05|2>)",
             "qubit_reset": "P_g after qubit_reset from |g,0> and |e,0>",
             "integration_error": "largest per-run error estimate of the integrator (see docs/simulator.md)",
+            "truncation_check": f"the full protocol at {check_levels[0]} x {check_levels[1]} levels (one more transmon level); change = its P(g) minus the report's, warning above {TRUNCATION_WARNING:g}",
             "speedup_vs_passive": "time for |e> to decay passively (kappa_q, thermal) to the protocol's residual excitation from e, over the schedule duration",
         },
     }
