@@ -27,7 +27,8 @@ import numpy as np
 
 from . import tableau as tb
 from .drives import split_drive
-from .operators import LindbladModel, dissipator_diagonal, jump_rates
+from .backends import kernel_constants
+from .operators import LindbladModel
 
 __all__ = ["AdjointGradient", "value_and_grad", "time_grid", "SEGMENT_STEPS"]
 
@@ -51,13 +52,7 @@ class _Kernels:
         self.n_st = tb.N_STAGES_SOLUTION
         self.a = np.ascontiguousarray(tb.A[: self.n_st, : self.n_st])
         self.b = np.ascontiguousarray(tb.B[: self.n_st])
-        self.sq = np.sqrt(np.arange(1, nq, dtype=np.float64))
-        self.sr = np.sqrt(np.arange(1, nr, dtype=np.float64))
-        self.w_tr = np.asarray(model.transmon_transitions(), dtype=np.float64)
-        self.consts = np.array([model.g, model.omega_r, model.delta, *jump_rates(model)])
-        self.diag = np.ascontiguousarray(dissipator_diagonal(model).reshape(d, d))
-        r_level = np.arange(d) % nr
-        self.w = np.where(r_level < nr - 1, np.sqrt(np.minimum(r_level, nr - 2) + 1.0), 0.0)
+        self.sq, self.sr, self.w_tr, self.consts, self.diag, self.w = kernel_constants(model)
         c = np.complex128
         self.stages = np.zeros((SEGMENT_STEPS, self.n_st, d, d), c)
         self.ks = np.zeros((self.n_st, d, d), c)

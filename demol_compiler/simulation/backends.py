@@ -21,7 +21,7 @@ from . import tableau as tb
 from .operators import LindbladModel, dissipator_diagonal, jump_rates
 
 __all__ = ["BACKENDS", "ENV_BACKEND", "ENV_THREADS", "numba_available", "resolve_backend", "thread_cap", "core_budget",
-           "team_size", "NumbaRunner", "runner_for_this_thread"]
+           "team_size", "kernel_constants", "NumbaRunner", "runner_for_this_thread"]
 
 BACKENDS = ("auto", "jax", "numba")
 ENV_BACKEND = "DEMOL_SIM_BACKEND"
@@ -119,6 +119,20 @@ class _Cores:
 _cores = _Cores()
 
 
+def kernel_constants(model: LindbladModel) -> tuple[np.ndarray, ...]:
+    """The model's constants as the fused kernels take them: (sq, sr, w_tr, consts, diag, w):
+    sqrt(n) ladders of transmon and resonator, the transmon transition frequencies (rad/ns),
+    [g, w_r, delta, jump rates] (`jump_rates`), the dissipator diagonal (D, D) and
+    w[k] = sqrt(r + 1) for resonator level r = k % N_r below the top (else 0)."""
+    nq, nr, d = model.n_q, model.n_r, model.dim
+    r_level = np.arange(d) % nr
+    return (np.sqrt(np.arange(1, nq, dtype=np.float64)), np.sqrt(np.arange(1, nr, dtype=np.float64)),
+            np.asarray(model.transmon_transitions(), dtype=np.float64),
+            np.array([model.g, model.omega_r, model.delta, *jump_rates(model)]),
+            np.ascontiguousarray(dissipator_diagonal(model).reshape(d, d)),
+            np.where(r_level < nr - 1, np.sqrt(np.minimum(r_level, nr - 2) + 1.0), 0.0))
+
+
 class NumbaRunner:
     """Integrates one state at a time with the fused kernels, its rows split between up to
     `threads` threads (the calling one and a pool of helpers). An instance owns its work buffers
@@ -136,13 +150,7 @@ class NumbaRunner:
         self.a = np.ascontiguousarray(tb.A[: self.n_st, : self.n_st])
         self.b = np.ascontiguousarray(tb.B[: self.n_st])
         self.e = np.ascontiguousarray((tb.B - tb.B_HAT)[: self.n_st])
-        self.sq = np.sqrt(np.arange(1, nq, dtype=np.float64))
-        self.sr = np.sqrt(np.arange(1, nr, dtype=np.float64))
-        self.w_tr = np.asarray(model.transmon_transitions(), dtype=np.float64)
-        self.consts = np.array([model.g, model.omega_r, model.delta, *jump_rates(model)])
-        self.diag = np.ascontiguousarray(dissipator_diagonal(model).reshape(d, d))
-        r_level = np.arange(d) % nr
-        self.w = np.where(r_level < nr - 1, np.sqrt(np.minimum(r_level, nr - 2) + 1.0), 0.0)
+        self.sq, self.sr, self.w_tr, self.consts, self.diag, self.w = kernel_constants(model)
         # shared by the team
         self.ks = np.zeros((self.n_st, d, d), np.complex128)
         self.yi2 = np.zeros((2 if self.threads > 1 else 1, d, d), np.complex128)
