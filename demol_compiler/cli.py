@@ -94,6 +94,29 @@ def _notice_uncalibrated(schedule, device: str, qubit: str) -> None:
               file=sys.stderr)
 
 
+def _parse_options(items: list[str]) -> dict[str, dict]:
+    """--option STAGE.KEY=VALUE items as {stage: {key: value}}; VALUE is read as YAML (a number,
+    true/false, or text)."""
+    import yaml
+
+    out: dict[str, dict] = {}
+    for item in items:
+        name, sep, text = item.partition("=")
+        stage, dot, key = name.partition(".")
+        if not (sep and dot and stage and key):
+            raise DemolError(f"--option {item!r}: expected STAGE.KEY=VALUE, e.g. qubit_reset.duration=500")
+        try:
+            value = yaml.safe_load(text)
+        except yaml.YAMLError:
+            value = text
+        if isinstance(value, float) and not math.isfinite(value):
+            raise DemolError(f"--option {item!r}: the value must be finite")
+        if not isinstance(value, (int, float, str, bool)):
+            raise DemolError(f"--option {item!r}: the value must be a number, true/false or text")
+        out.setdefault(stage, {})[key] = value
+    return out
+
+
 def _parse_replace(items: list[str]) -> dict[str, str]:
     out = {}
     for item in items:
@@ -112,7 +135,8 @@ def _cmd_compile(args: argparse.Namespace) -> int:
 
     device = _load_device(args.device)
     instruction = DemolitionMeasure(qubit=args.qubit, **({"max_duration": args.max_duration} if args.max_duration else {}))
-    options = dict(disable=tuple(args.disable), replace=_parse_replace(args.replace), allow_clipping=args.allow_clipping)
+    options = dict(disable=tuple(args.disable), replace=_parse_replace(args.replace), allow_clipping=args.allow_clipping,
+                   options=_parse_options(args.option))
     # first without calibrating (seconds): every error of the spec, the options or legalisation
     # shows before minutes of calibration; then calibrate what has no stored record
     schedule = compile_schedule(device, instruction, **options)
@@ -379,6 +403,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--disable", action="append", default=[], metavar="STAGE", help="drop a stage (repeatable)")
     p.add_argument("--replace", action="append", default=[], metavar="STAGE=PLUGIN", help="pick the plugin for a stage")
     p.add_argument("--allow-clipping", action="store_true", help="clip samples beyond full scale instead of failing")
+    p.add_argument("--option", action="append", default=[], metavar="STAGE.KEY=VALUE",
+                   help="a stage option over the spec's pipeline.options, e.g. qubit_reset.duration=500 (repeatable)")
     p.add_argument("--max-duration", type=_positive, default=None, metavar="NS", help="bound on the schedule length (default 1100 ns)")
     p.add_argument("--no-calibrate", action="store_true",
                    help="do not calibrate stages that have no stored calibration (default: calibrate them, about "
@@ -473,6 +499,19 @@ def main(argv: list[str] | None = None) -> int:
         return int(exc.code or 0)
     if argv is None:  # the installed command (tests call main(argv) in-process)
         signal.signal(signal.SIGINT, _interrupted)
+    import warnings
+
+    from .errors import DemolWarning
+
+    default_show = warnings.showwarning
+
+    def show(message, category, filename, lineno, file=None, line=None):
+        if issubclass(category, DemolWarning):
+            print(f"demol: warning: {message}", file=sys.stderr)
+        else:
+            default_show(message, category, filename, lineno, file, line)
+
+    warnings.showwarning = show
     try:
         return args.func(args)
     except DemolError as exc:

@@ -8,6 +8,7 @@ __all__ = [
     "PluginError",
     "LegalisationError",
     "PipelineError",
+    "DemolWarning",
 ]
 
 
@@ -33,3 +34,8 @@ class LegalisationError(DemolError):
 
 class PipelineError(DemolError):
     """The pass pipeline configuration is inconsistent."""
+
+
+class DemolWarning(UserWarning):
+    """Something the compiler ignored or limited on the user's behalf (the CLI prints
+    `demol: warning: ...`)."""

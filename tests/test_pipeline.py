@@ -163,3 +163,31 @@ def test_gap_from_residual_photons(paper):
     gap = next(b for b in s.timed.blocks if b.name == "gap1")
     kappa = paper.qubit("q0").resonator.kappa
     assert gap.duration == pytest.approx(__import__("math").log(100.0) / kappa, rel=1e-9)
+
+
+def test_options_of_a_disabled_stage_are_ignored_with_a_warning(paper):
+    import warnings
+
+    from demol_compiler.errors import DemolWarning
+    from demol_compiler.model.instruction import DemolitionMeasure
+    from demol_compiler.pipeline.compiler import compile_schedule
+
+    spec = paper.model_copy(update={"pipeline": paper.pipeline.model_copy(update={"options": {"gap1": {"duration": 40.0}}})})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        s = compile_schedule(spec, DemolitionMeasure(qubit="q0"), disable=("gap1",))
+    assert [b.name for b in s.timed.blocks] == ["readout_reset", "leakage_removal", "gap2", "qubit_reset"]
+    assert any(issubclass(w.category, DemolWarning) and "disabled stage 'gap1'" in str(w.message) for w in caught)
+
+
+def test_command_line_options_override_the_spec(tmp_path):
+    from demol_compiler.cli import main
+    from demol_compiler.schedule import load_schedule
+
+    out = tmp_path / "s.h5"
+    assert main(["compile", "paper", "--qubit", "q0", "--out", str(out), "--option", "gap2.duration=60",
+                 "--no-calibrate"]) == 0
+    blocks = {b.name: b.duration for b in load_schedule(out).timed.blocks}
+    assert blocks["gap2"] == 60.0
+    assert main(["compile", "paper", "--qubit", "q0", "--out", str(tmp_path / "x.h5"), "--option", "gap2=60"]) == 2
+    assert not (tmp_path / "x.h5").exists()

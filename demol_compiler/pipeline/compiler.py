@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import warnings
+
 import datetime as _dt
 from types import ModuleType
 
 from .. import __version__
 from ..calibration.store import CalibrationStore
-from ..errors import PipelineError
+from ..errors import DemolWarning, PipelineError
 from ..model.device import DeviceSpec
 from ..model.instruction import DemolitionMeasure
 from ..model.schedule import Provenance, SampledSchedule, TimedSchedule
@@ -31,9 +33,11 @@ def compile_schedule(
     calibrate: bool = False,
     store: CalibrationStore | None = None,
     progress: bool = False,
+    options: dict[str, dict] | None = None,
 ) -> SampledSchedule:
     """Compile `instruction` for `device`. `disable`/`replace` add to the spec's own
     pipeline config; `created` fixes the provenance time stamp (default: now, UTC).
+    `options` ({stage: {key: value}}) override the spec's pipeline.options (`--option`).
     Stages use calibrations found in `store` (default: user store, then the shipped one);
     with `calibrate`, missing ones are computed and saved to the store's first directory
     (`progress`: calibrations that optimise show a progress bar on stderr)."""
@@ -49,16 +53,24 @@ def compile_schedule(
         device=device,
         instruction=instruction,
         schedule=TimedSchedule(instruction=instruction, qubit=instruction.qubit),
-        options={k: dict(v) for k, v in config.options.items()},
+        options={k: {**dict(config.options.get(k, {})), **dict((options or {}).get(k, {}))}
+                 for k in {*config.options, *(options or {})}},
         allow_clipping=allow_clipping,
         calibrate=calibrate,
         progress=progress,
         store=store or CalibrationStore(),
     )
     known = {p.name for p in stages} | {lowering.name}
-    for stage in ctx.options:
-        if stage not in known:
-            raise PipelineError(f"pipeline.options names stage '{stage}', which is not in the pipeline ({', '.join(sorted(known))})")
+    installed = {reg.name for plugin in plugins for reg in plugin.passes}
+    for stage in list(ctx.options):
+        if stage in known:
+            continue
+        if stage in installed:  # a disabled stage: its options have nothing to act on
+            warnings.warn(f"options of the disabled stage '{stage}' are ignored ({', '.join(sorted(ctx.options[stage]))})",
+                          DemolWarning, stacklevel=2)
+            del ctx.options[stage]
+            continue
+        raise PipelineError(f"pipeline.options names stage '{stage}', which is not in the pipeline ({', '.join(sorted(known))})")
     for planned in stages:
         ctx.schedule = ctx.schedule.append(run_stage(planned, ctx))
     lines = run_lowering(lowering, ctx)
