@@ -478,6 +478,29 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _run_interruptibly(func, args):
+    """func(args) in a worker thread while the main thread waits in short joins: Python runs a
+    signal handler only in the main thread between bytecodes, and a compiled kernel called from the
+    main thread (an SME batch, ~10-30 s) would hold Ctrl-C back until it returns."""
+    import threading
+
+    box: dict = {}
+
+    def target():
+        try:
+            box["value"] = func(args)
+        except BaseException as exc:  # re-raised in the main thread, where main() handles it
+            box["error"] = exc
+
+    worker = threading.Thread(target=target, name="demol-command", daemon=True)
+    worker.start()
+    while worker.is_alive():
+        worker.join(0.1)
+    if "error" in box:
+        raise box["error"]
+    return box["value"]
+
+
 def _interrupted(signum, frame):  # noqa: ARG001 - signal handler API
     """Ctrl-C: stop now, whatever threads or compiled kernels are running. Outputs are only
     written at the end (atomically), so none is left half-written."""
@@ -513,7 +536,7 @@ def main(argv: list[str] | None = None) -> int:
 
     warnings.showwarning = show
     try:
-        return args.func(args)
+        return _run_interruptibly(args.func, args) if argv is None else args.func(args)
     except DemolError as exc:
         print(f"demol: error: {' '.join(str(exc).split())}", file=sys.stderr)
         return 2
