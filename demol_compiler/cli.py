@@ -460,7 +460,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", required=True)
     p.set_defaults(func=_cmd_readout)
 
-    p = sub.add_parser("verify", help="check a schedule end to end: fidelities, readout, figures (5 x 25, 600 shots: about 5-6 min on 2 cores; it prints its own estimate)")
+    p = sub.add_parser("verify", help="check a schedule end to end: fidelities, readout, figures (5 x 25, 600 shots: about 7 min on 2 cores; it prints its own estimate)")
     p.add_argument("file")
     p.add_argument("--device", default=None, help="simulate on this device spec instead of the one in the file")
     p.add_argument("--levels", type=_levels, default=None, help="truncation N_Q,N_R (default: the spec's)")

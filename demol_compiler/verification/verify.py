@@ -58,6 +58,10 @@ STAGE_I_OBSERVE = 0.25  # ns
 #: Cost of one SME trajectory step relative to one Lindblad step at the same truncation (fused
 #: kernels, 5 x 25: 2.80 us against 1.31 ms on one core; docs/benchmarks.md).
 SSE_STEP_RATIO = 2.80e-6 / 1.31e-3
+#: Measured: verify's concurrent runs take this much longer than their summed single-thread work
+#: shared over the cores (6 min 45 s against a 5.0 min estimate, 7 min 32 s against 6.0 min with a
+#: second readout; 2 cores, session 7): more threads than cores share caches and memory bandwidth.
+SHARING_OVERHEAD = 1.3
 
 
 def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: int, extra_etas: int = 0,
@@ -89,7 +93,7 @@ def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: 
     state_ns += len(FULL_INITIAL) * schedule.duration * (check[0] * check[1] / model.dim) ** 2
     sse_steps = shots * (1 + extra_etas) * blocks.get("readout_reset", 0.0) * 128.0  # max_dt = 1/128 ns
     work = state_ns / dt * step + sse_steps * step * SSE_STEP_RATIO * model.dim / 125.0
-    return work / max(1, core_budget())
+    return SHARING_OVERHEAD * work / max(1, core_budget())
 
 
 @dataclass
