@@ -191,3 +191,16 @@ def test_command_line_options_override_the_spec(tmp_path):
     assert blocks["gap2"] == 60.0
     assert main(["compile", "paper", "--qubit", "q0", "--out", str(tmp_path / "x.h5"), "--option", "gap2=60"]) == 2
     assert not (tmp_path / "x.h5").exists()
+
+
+def test_unknown_kinds_and_anchor_cycles_are_refused_naming_the_plugin(paper):
+    """A pass of an unknown kind, or passes anchored on each other in a loop (so that no chain from
+    the first pass reaches them), stop the compile with one error naming the plugin and the pass,
+    instead of being skipped in silence."""
+    odd = PassRegistration(name="probe", kind="transform", build=_echo_block, after="gap2")
+    with pytest.raises(PluginError, match=r"plugin 'odd' .*: pass 'probe' has kind 'transform'"):
+        _compile(paper, extra_plugins={"odd": _plugin("odd", odd)})
+    a = PassRegistration(name="loop_a", kind="stage", build=_echo_block, after="loop_b")
+    b = PassRegistration(name="loop_b", kind="stage", build=_echo_block, after="loop_a")
+    with pytest.raises(PluginError, match=r"never run.*cycle: 'loop_a' \('loop' .*\) after 'loop_b'; 'loop_b'"):
+        _compile(paper, extra_plugins={"loop": _plugin("loop", a, b)})

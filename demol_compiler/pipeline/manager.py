@@ -40,10 +40,16 @@ class PlannedPass:
         )
 
 
+PASS_KINDS = ("stage", "lowering")
+
+
 def _providers(plugins: list[LoadedPlugin]) -> dict[str, list[PlannedPass]]:
     slots: dict[str, list[PlannedPass]] = {}
     for plugin in plugins:
         for reg in plugin.passes:
+            if reg.kind not in PASS_KINDS:
+                raise PluginError(f"plugin {plugin.label}: pass '{reg.name}' has kind {reg.kind!r}; "
+                                  f"a pass is one of: {', '.join(PASS_KINDS)}")
             slots.setdefault(reg.name, []).append(PlannedPass(reg, plugin))
     return slots
 
@@ -121,6 +127,10 @@ def plan_pipeline(
             place(slot)
 
     place(None)
+    stranded = [s for s in active if s not in order]
+    if stranded:  # anchored on each other in a loop: no chain from the first pass reaches them
+        chains = "; ".join(f"'{s}' ({stages[s].plugin.label}) after '{stages[s].registration.after}'" for s in stranded)
+        raise PluginError(f"passes that never run, their anchors form a cycle: {chains}")
     return [stages[s] for s in order], lowering[0]
 
 
