@@ -73,13 +73,16 @@ def _check_output(path: str | None, what: str, suffixes: tuple[str, ...] | None 
     p = Path(path)
     if suffixes is not None and p.suffix.lower() not in suffixes:
         raise DemolError(f"{what} {path}: expected a {' or '.join(suffixes)} file")
-    parent = p.parent if str(p.parent) else Path(".")
-    if not parent.is_dir():
-        raise DemolError(f"{what} {path}: folder {parent} does not exist")
     if p.is_dir():
         raise DemolError(f"{what} {path}: is a folder")
-    if not os.access(parent, os.W_OK):
-        raise DemolError(f"{what} {path}: folder {parent} is not writable")
+    _writable_folder(p.parent if str(p.parent) else Path("."), what, path)
+
+
+def _writable_folder(folder: Path, what: str, path: str) -> None:
+    if not folder.is_dir():
+        raise DemolError(f"{what} {path}: folder {folder} does not exist")
+    if not os.access(folder, os.W_OK):
+        raise DemolError(f"{what} {path}: folder {folder} is not writable")
 
 
 def _notice_uncalibrated(schedule, device: str, qubit: str) -> None:
@@ -177,7 +180,7 @@ def _load_device(name: str):
     device, fit = load_any_device(name)
     if fit is not None:
         print(f"demol: note: {name}: bare parameters fitted to the measured values (residuals <= "
-              f"{max(abs(m - v) for q in fit.residuals.values() for m, v in q.values()):.1e} GHz; "
+              f"{fit.max_residual:.1e} GHz; "
               f"see demol device fit {name})", file=sys.stderr)
     return device
 
@@ -339,11 +342,7 @@ def _check_folder(path: str | None, what: str) -> None:
     p = Path(path)
     if p.exists() and not p.is_dir():
         raise DemolError(f"{what} {path}: is a file, not a folder")
-    parent = p if p.is_dir() else (p.parent if str(p.parent) else Path("."))
-    if not parent.is_dir():
-        raise DemolError(f"{what} {path}: folder {parent} does not exist")
-    if not os.access(parent, os.W_OK):
-        raise DemolError(f"{what} {path}: folder {parent} is not writable")
+    _writable_folder(p if p.is_dir() else (p.parent if str(p.parent) else Path(".")), what, path)
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
@@ -360,10 +359,9 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
         schedule = dataclasses.replace(schedule, device=_load_device(args.device))
     if not args.quiet:
-        from .verification.verify import estimate_seconds, fast_levels
+        from .verification.verify import estimate_seconds, verify_levels
 
-        q = schedule.device.qubit(schedule.timed.qubit)
-        levels = args.levels or (fast_levels(q) if args.fast else (q.transmon.levels, q.resonator.levels))
+        levels = verify_levels(schedule, args.levels, args.fast)
         seconds = estimate_seconds(schedule, levels, args.shots, len(args.also_eta), backend)
         if seconds is not None:
             print(f"demol: verify: expect about {max(1, round(seconds / 60))} min on this machine "

@@ -104,22 +104,11 @@ def test_lbfgs_lowers_a_stage_cost_and_resumes(tmp_path, paper):
     """The gradient machinery end to end on a tiny problem: a 20 ns swap-only stage at 3 x 4
     levels, two free coordinates; L-BFGS-B lowers the cost, checkpoints, and resumes."""
     import jax.numpy as jnp
+    from swap_stage import swap_population_cost
 
-    from demol_compiler.calibration.costs import population_cost
-    from demol_compiler.calibration.ensembles import ket
     from demol_compiler.calibration.optimize import optimise
-    from demol_compiler.calibration.parametrize import ToneBounds
-    from demol_compiler.pulses.builders import flat_top_tone
-    from demol_compiler.simulation import build_model
 
-    model = build_model(paper, "q0", (3, 4))
-    f0g1 = transitions(paper, "q0", levels=(3, 4)).f0_g1
-    tone = flat_top_tone("q0.xy", "swap", 2.0, 20.0, f0g1 - 0.004, 1.0)
-    param = StageParametrization((tone,), 20.0, paper.qubit("q0"),
-                                 {"swap": ToneBounds(a_max=8.0, df=0.01, free=("amplitude", "detuning"))})
-    f0 = ket(model, 2, 0)
-    cost = population_cost(param, model, {"transmon": "q0.xy"}, np.outer(f0, f0.conj())[None], (0, 1),
-                           dt=0.01, labels=("f",))
+    param, cost = swap_population_cost(paper, 20.0, 1.0)
     x0 = param.x0()
     assert cost.describe(x0)["cost"] == pytest.approx(float(cost.fn(jnp.asarray(x0))), abs=1e-12)
     checkpoint = tmp_path / "ck.json"

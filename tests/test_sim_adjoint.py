@@ -96,20 +96,9 @@ def test_adjoint_agrees_with_finite_differences(problem):
 def test_stage_cost_gradients_agree_between_backends(paper):
     """`StageCost.value_and_grad`: the adjoint ('numba') and jax give the same Stage II-like
     population cost and gradient."""
-    from demol_compiler.calibration.costs import population_cost
-    from demol_compiler.calibration.ensembles import ket
-    from demol_compiler.calibration.parametrize import StageParametrization, ToneBounds
-    from demol_compiler.physics.spectrum import transitions
-    from demol_compiler.pulses.builders import flat_top_tone
+    from swap_stage import swap_population_cost
 
-    model = build_model(paper, "q0", (3, 4))
-    f0g1 = transitions(paper, "q0", levels=(3, 4)).f0_g1
-    tone = flat_top_tone("q0.xy", "swap", 2.0, 3.0, f0g1 - 0.004, 0.3)
-    param = StageParametrization((tone,), 3.0, paper.qubit("q0"),
-                                 {"swap": ToneBounds(a_max=8.0, df=0.01, free=("amplitude", "detuning"))})
-    f0 = ket(model, 2, 0)
-    cost = population_cost(param, model, {"transmon": "q0.xy"}, np.outer(f0, f0.conj())[None], (0, 1),
-                           dt=0.01, labels=("f",))
+    param, cost = swap_population_cost(paper, 3.0, 0.3)
     x = param.x0()
     v_nb, g_nb = cost.value_and_grad("numba")(x)
     v_jx, g_jx = cost.value_and_grad("jax")(x)

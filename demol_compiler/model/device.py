@@ -226,8 +226,8 @@ class DeviceSpec(FrozenModel):
 
 
 def _scalar(value: object) -> str:
-    text = yaml.safe_dump(value, default_flow_style=True).strip()
-    return text[:-4].rstrip() if text.endswith("\n...") else text.removesuffix("...").strip()
+    """One value as flow-style YAML on one line (without the document-end marker)."""
+    return yaml.safe_dump(value, default_flow_style=True).strip().removesuffix("...").strip()
 
 
 def _times_comment(mode: "ModeSpec", key: str) -> str:
@@ -263,8 +263,6 @@ def _commented_lines(obj: object, data: dict, depth: int) -> list[str]:
                         out.extend(f"{pad}  {line}" for line in yaml.safe_dump({name: item}, sort_keys=False).splitlines())
             else:
                 out.extend(f"{pad}  {line}" for line in yaml.safe_dump(value, sort_keys=False).splitlines())
-        elif isinstance(value, (dict, list)):
-            out.append(f"{pad}{key}: {_scalar(value)}{comment}")
         else:
             out.append(f"{pad}{key}: {_scalar(value)}{comment}")
     return out

@@ -58,6 +58,11 @@ class FitResult:
         self.device = device
         self.residuals = residuals  # qubit -> quantity -> (measured, model)
 
+    @property
+    def max_residual(self) -> float:
+        """Largest |model - measured| (GHz) over every qubit and quantity."""
+        return max(abs(model - measured) for items in self.residuals.values() for measured, model in items.values())
+
     def table(self) -> str:
         rows = []
         for qubit, items in self.residuals.items():
@@ -156,6 +161,16 @@ def _model_values(device: DeviceSpec, qubit: str) -> np.ndarray:
     return np.array([tr.ge, tr.ef - tr.ge, tr.resonator_g, tr.chi])
 
 
+def _with_bare(doc: dict, qubit: str, p) -> dict:
+    """A copy of spec data `doc` with qubit's bare (f_q, anharmonicity, f_r, |g|) = p (GHz)."""
+    out = copy.deepcopy(doc)
+    q = out["qubits"][qubit]
+    q["transmon"].update(frequency=float(p[0]), anharmonicity=float(p[1]))
+    q["resonator"]["frequency"] = float(p[2])
+    q["coupling"] = float(abs(p[3]))
+    return out
+
+
 def fit_device(data: dict, source: str = "measured spec") -> FitResult:
     """Fit every measured qubit of parsed spec data; returns the bare spec (a DeviceSpec) and the
     residuals. Raises SpecError naming the qubit and the quantities when no bare model reproduces
@@ -165,7 +180,6 @@ def fit_device(data: dict, source: str = "measured spec") -> FitResult:
     doc = copy.deepcopy(data)
     residuals: dict[str, dict[str, tuple[float, float]]] = {}
     fits = {}
-    first_ge = None
     for name, q in doc["qubits"].items():
         if not isinstance(q, dict) or "measured" not in q:
             continue
@@ -176,11 +190,12 @@ def fit_device(data: dict, source: str = "measured spec") -> FitResult:
         targets = _targets(measured, where)
         transmon_rates, resonator_rates = _rates(measured, where)
         fits[name] = (targets, transmon_rates, resonator_rates)
-        first_ge = targets["qubit_frequency"] if first_ge is None else first_ge
     if not fits:
         raise SpecError(f"{source}: no qubit has a 'measured' section")
     doc.pop("residual_excited_population", None)
-    _temperature(data, first_ge, source)  # validate now; the value needs the fitted bare frequency
+    first = next(iter(fits))
+    # validate now (before the fits); the value needs the fitted bare frequency
+    _temperature(data, fits[first][0]["qubit_frequency"], source)
     doc["bath_temperature"] = 0.0  # the spectrum does not depend on it
 
     for name, (targets, transmon_rates, resonator_rates) in fits.items():
@@ -195,12 +210,7 @@ def fit_device(data: dict, source: str = "measured spec") -> FitResult:
         want = np.array([targets[k] for k in _FREQUENCIES])
 
         def spec_of(p):
-            trial = copy.deepcopy(doc)
-            tq = trial["qubits"][name]
-            tq["transmon"].update(frequency=float(p[0]), anharmonicity=float(p[1]))
-            tq["resonator"]["frequency"] = float(p[2])
-            tq["coupling"] = float(abs(p[3]))
-            return device_from_data(trial, source)
+            return device_from_data(_with_bare(doc, name, p), source)
 
         def residual(p):
             try:
@@ -224,13 +234,8 @@ def fit_device(data: dict, source: str = "measured spec") -> FitResult:
             raise SpecError(f"{source}: qubits.{name}: no bare transmon-resonator model reproduces the measured "
                             f"values (best fit: {bad}); check chi's sign against the qubit-resonator detuning, "
                             "and that chi is half the dispersive pull")
-        doc = copy.deepcopy(doc)
-        tq = doc["qubits"][name]
-        tq["transmon"].update(frequency=float(sol.x[0]), anharmonicity=float(sol.x[1]))
-        tq["resonator"]["frequency"] = float(sol.x[2])
-        tq["coupling"] = float(abs(sol.x[3]))
+        doc = _with_bare(doc, name, sol.x)
     # the model's thermal occupations use the bare frequencies (DeviceSpec.thermal_occupations)
-    first = next(iter(fits))
     doc["bath_temperature"] = _temperature(data, doc["qubits"][first]["transmon"]["frequency"], source)
     return FitResult(device_from_data(doc, source), residuals)
 

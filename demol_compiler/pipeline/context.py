@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import sys
 from dataclasses import dataclass, field
 from functools import cached_property
 
@@ -70,14 +71,10 @@ class CompileContext:
             self.uncalibrated.append(self.current_pass)
             return None
         if self.progress:
-            import sys
-
             print(f"demol: note: no stored calibration for {self.current_pass} of this device: calibrating it now "
                   f"(saved to {self.store.directories[0]})", file=sys.stderr, flush=True)
         pulses, info = design()
         self.newly_calibrated.append(self.current_pass)
-        import sys
-
         for kind in ("notice", "warning"):  # a design says plainly where it is limited
             if info.get(kind):
                 print(f"demol: {'note' if kind == 'notice' else 'warning'}: {self.current_pass}: {info[kind]}",

@@ -22,7 +22,6 @@ from .tones import baseband_from_packed, pack_pulses, pulses_for_line
 
 __all__ = [
     "common_duration",
-    "check_if_band",
     "line_lo",
     "precorrect_mixer",
     "apply_mixer",
@@ -77,15 +76,16 @@ def line_lo(schedule: TimedSchedule, name: str, line: LineSpec) -> float:
     line's tones (rounded to LO_GRID) when they fit in one IF band. Raises LegalisationError
     listing every tone outside the band."""
     tones = _line_tones(schedule, name)
+    if not tones:
+        return 0.0 if line.lo_frequency is None else line.lo_frequency
     half = 0.5 * line.if_bandwidth
+    lowest, highest = min(f for *_, f in tones), max(f for *_, f in tones)
+    too_wide = highest - lowest > line.if_bandwidth * (1.0 + 1e-12)
     if line.lo_frequency is not None:
         lo = line.lo_frequency
-    elif not tones:
-        return 0.0
     else:
-        lowest, highest = min(f for *_, f in tones), max(f for *_, f in tones)
         lo = round(0.5 * (lowest + highest) / LO_GRID) * LO_GRID
-        if highest - lowest > line.if_bandwidth * (1.0 + 1e-12):
+        if too_wide:
             listed = "; ".join(f"'{label}' ({stage}) {f:.6g} GHz" for stage, label, f in sorted(tones, key=lambda x: x[2]))
             raise LegalisationError(
                 f"line {name}: no LO covers its tones: they span {lowest:.6g}-{highest:.6g} GHz "
@@ -94,17 +94,12 @@ def line_lo(schedule: TimedSchedule, name: str, line: LineSpec) -> float:
     outside = [(stage, label, f) for stage, label, f in tones if abs(f - lo) > half * (1.0 + 1e-12)]
     if outside:
         listed = "; ".join(f"'{label}' ({stage}) {f:.6g} GHz ({f - lo:+.6g})" for stage, label, f in outside)
-        fits = "" if max(f for *_, f in tones) - min(f for *_, f in tones) > line.if_bandwidth else (
-            "; leave lo_frequency out and the compiler picks one that covers every tone")
+        fits = "" if too_wide else "; leave lo_frequency out and the compiler picks one that covers every tone"
         raise LegalisationError(
             f"line {name}: {len(outside)} tone(s) outside the +/-{half:.6g} GHz IF band around the LO ({lo:.6g} GHz): "
             f"{listed}{fits}")
     return lo
 
-
-def check_if_band(schedule: TimedSchedule, name: str, line: LineSpec) -> None:
-    """Every tone on the line must lie within the line's IF band around its LO (`line_lo`)."""
-    line_lo(schedule, name, line)
 
 
 def precorrect_mixer(i: np.ndarray, q: np.ndarray, mixer: MixerSpec) -> tuple[np.ndarray, np.ndarray]:

@@ -117,6 +117,10 @@ def _line_drive(schedule, target: str):
     return reconstruct_line(line, schedule.reconstruction)
 
 
+#: Largest SME step (ns) of `run_readout` by default.
+READOUT_MAX_DT = 1.0 / 128
+
+
 def run_readout(
     schedule,
     *,
@@ -131,7 +135,7 @@ def run_readout(
     weights: str = "signal",
     initial: str = "bare",
     batch_size: int = 100,
-    max_dt: float = 1.0 / 128,
+    max_dt: float = READOUT_MAX_DT,
     record_dt: float = 1.0,
     workers: int = 1,
     bar_position: int | None = None,

@@ -30,7 +30,7 @@ from ..calibration.ensembles import RESIDUAL_F, superposition
 from ..model.schedule import SampledSchedule
 from ..pulses.reconstruction import shift_drive
 
-__all__ = ["estimate_seconds", "FULL_INITIAL", "FAST_RESONATOR_LEVELS", "TRUNCATION_WARNING", "truncation_check_levels", "fast_levels", "VerifyRun", "verify_schedule", "simulate_schedule", "stage_checks"]
+__all__ = ["estimate_seconds", "verify_levels", "FULL_INITIAL", "FAST_RESONATOR_LEVELS", "TRUNCATION_WARNING", "truncation_check_levels", "fast_levels", "VerifyRun", "verify_schedule", "simulate_schedule", "stage_checks"]
 
 FULL_INITIAL = ("g", "e", "e+0.1f")
 #: Resonator levels of `--fast` (the transmon keeps the spec's levels: cutting them changed
@@ -44,6 +44,15 @@ def fast_levels(qubit) -> tuple[int, int]:
     return qubit.transmon.levels, min(FAST_RESONATOR_LEVELS, qubit.resonator.levels)
 #: Largest change of a final P(g) under one more transmon level before the report warns.
 TRUNCATION_WARNING = 0.002
+
+
+def verify_levels(schedule: SampledSchedule, levels: tuple[int, int] | None, fast: bool) -> tuple[int, int]:
+    """(N_q, N_r) that `verify_schedule` runs at: `levels`, else `fast_levels` with `fast`, else the
+    spec's."""
+    q = schedule.device.qubit(schedule.timed.qubit)
+    if levels is None:
+        levels = fast_levels(q) if fast else (q.transmon.levels, q.resonator.levels)
+    return tuple(levels)
 
 
 def truncation_check_levels(levels: tuple[int, int]) -> tuple[int, int]:
@@ -71,6 +80,7 @@ def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: 
     backend is not numba (jax's cost per step is not timed here)."""
     from ..simulation import build_model, default_dt, drives_from_schedule
     from ..simulation import tableau as tb
+    from ..readout.run import READOUT_MAX_DT
     from ..simulation.backends import NumbaRunner, core_budget, resolve_backend
 
     if resolve_backend(backend) != "numba":
@@ -91,7 +101,7 @@ def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: 
         + blocks.get("leakage_removal", 0.0) + 2 * blocks.get("qubit_reset", 0.0)
     check = truncation_check_levels(levels)
     state_ns += len(FULL_INITIAL) * schedule.duration * (check[0] * check[1] / model.dim) ** 2
-    sse_steps = shots * (1 + extra_etas) * blocks.get("readout_reset", 0.0) * 128.0  # max_dt = 1/128 ns
+    sse_steps = shots * (1 + extra_etas) * blocks.get("readout_reset", 0.0) / READOUT_MAX_DT
     work = state_ns / dt * step + sse_steps * step * SSE_STEP_RATIO * model.dim / 125.0
     return SHARING_OVERHEAD * work / max(1, core_budget())
 
@@ -217,9 +227,7 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
 
     wall = time.perf_counter()
     q = schedule.device.qubit(schedule.timed.qubit)
-    if fast and levels is None:
-        levels = fast_levels(q)
-    levels = tuple(levels or (q.transmon.levels, q.resonator.levels))
+    levels = verify_levels(schedule, levels, fast)
     model = build_model(schedule.device, schedule.timed.qubit, levels)
     # The full run, the stage-alone checks and the SME readout are independent: they run
     # concurrently (threads; each simulation releases the GIL), so both cores stay busy while
