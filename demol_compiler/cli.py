@@ -246,9 +246,11 @@ def _cmd_plugins(args: argparse.Namespace) -> int:
         ((reg, plugin) for plugin in plugins for reg in plugin.passes),
         key=lambda item: (order.get(item[0].name, len(order)), item[0].name),
     )
-    rows = [("stage", "kind", "after", "plugin", "distribution", "version", "description")]
+    rows = [("stage", "kind", "anchor", "priority", "plugin", "distribution", "version", "description")]
     for reg, plugin in passes:
-        rows.append((reg.name, reg.kind, reg.after or "-", plugin.name, plugin.distribution, plugin.version, reg.description))
+        anchor = f"after {reg.after}" if reg.after else f"before {reg.before}" if reg.before else "-"
+        rows.append((reg.name, reg.kind, anchor, str(reg.priority), plugin.name, plugin.distribution, plugin.version,
+                     reg.description))
     widths = [max(len(r[k]) for r in rows) for k in range(len(rows[0]) - 1)]
     for r in rows:
         print("  ".join(c.ljust(w) for c, w in zip(r, widths)) + "  " + r[-1])

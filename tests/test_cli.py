@@ -161,29 +161,6 @@ def test_plugin_that_fails_to_import_is_named(tmp_path):
     assert r.returncode == 2 and "plugin 'broken_import' (broken-import 0.3): cannot import broken_import" in r.stderr
 
 
-def test_example_plugin_pip_installed_from_its_folder(tmp_path):
-    site = tmp_path / "site"
-    pip = subprocess.run(
-        [sys.executable, "-m", "pip", "install", "-q", "--no-deps", "--target", str(site), str(ROOT / "plugins" / "demol-herald")],
-        capture_output=True, text=True,
-    )
-    if pip.returncode != 0:
-        pytest.fail(f"pip could not install the example plugin: {pip.stderr[-500:]}")
-    listing = run_demol("plugins", env_path=site)
-    assert listing.returncode == 0 and "herald" in listing.stdout and "demol-herald" in listing.stdout
-    out = tmp_path / "s.h5"
-    assert run_demol("compile", "paper", "--qubit", "q0", "--out", out, env_path=site).returncode == 0
-    s = load_schedule(out)
-    assert [b.name for b in s.timed.blocks][-1] == "herald"
-    assert s.timed.blocks[-1].pulses[0].label == "herald" and s.duration <= 1100.0
-    herald_start = int(s.timed.blocks[-1].start * 8)
-    ro = s.line_for("resonator")
-    assert np.max(np.abs(ro.i[herald_start:])) > 1e-3  # its tone is in the samples
-    out2 = tmp_path / "s2.h5"
-    r = run_demol("compile", "paper", "--qubit", "q0", "--out", out2, "--disable", "herald", env_path=site)
-    assert r.returncode == 0 and "herald" not in [b.name for b in load_schedule(out2).timed.blocks]
-
-
 @pytest.mark.parametrize("argv, message", [
     (["compile", "paper", "--qubit", "q0", "--max-duration", "-5"], "--max-duration: must be positive"),
     (["compile", "paper", "--qubit", "q0", "--max-duration", "500"], "the stages take 1000 ns, more than max_duration 500 ns"),

@@ -151,7 +151,8 @@ def test_unknown_stage_option(paper):
     spec = paper.model_copy(
         update={"pipeline": paper.pipeline.model_copy(update={"options": {"gap1": {"colour": 3}}})}
     )
-    with pytest.raises(PipelineError, match=r"unknown option\(s\) for stage 'gap1': colour"):
+    with pytest.raises(PipelineError, match=r"unknown option\(s\) for stage 'gap1' of plugin 'gap_insertion' "
+                                            r"\(demol-compiler .*\): colour"):
         _compile(spec)
 
 
@@ -202,5 +203,77 @@ def test_unknown_kinds_and_anchor_cycles_are_refused_naming_the_plugin(paper):
         _compile(paper, extra_plugins={"odd": _plugin("odd", odd)})
     a = PassRegistration(name="loop_a", kind="stage", build=_echo_block, after="loop_b")
     b = PassRegistration(name="loop_b", kind="stage", build=_echo_block, after="loop_a")
-    with pytest.raises(PluginError, match=r"never run.*cycle: 'loop_a' \('loop' .*\) after 'loop_b'; 'loop_b'"):
+    with pytest.raises(PluginError, match=r"never run.*cycle: 'loop_a' of plugin 'loop' .* after 'loop_b'; 'loop_b'"):
         _compile(paper, extra_plugins={"loop": _plugin("loop", a, b)})
+
+
+def _probe(name, **anchor):
+    def build(ctx):
+        tone = flat_top_tone(ctx.line_name("transmon"), name, 0.5, 20.0, ctx.transitions.ge, 2.0)
+        return StageBlock(name=name, plugin="", duration=20.0, pulses=(tone,))
+
+    return PassRegistration(name=name, kind="stage", build=build, **anchor)
+
+
+def _order(*modules, disable=()):
+    stages, _ = plan_pipeline(discover_plugins({m.__name__: m for m in modules}), disable=disable)
+    return [p.name for p in stages]
+
+
+def test_after_means_directly_after_whatever_the_name():
+    """A pass anchored after gap2 runs between gap2 and qubit_reset, the built-in that follows gap2,
+    even when its name sorts after qubit_reset; before= puts a pass directly before its anchor."""
+    zz = _plugin("zz", _probe("zz_probe", after="gap2"))
+    assert _order(zz) == ["readout_reset", "gap1", "leakage_removal", "gap2", "zz_probe", "qubit_reset"]
+    aa = _plugin("aa", _probe("aa_probe", before="leakage_removal"))
+    assert _order(aa) == ["readout_reset", "gap1", "aa_probe", "leakage_removal", "gap2", "qubit_reset"]
+    first = _plugin("first", _probe("warmup", before="readout_reset"))
+    assert _order(first)[:2] == ["warmup", "readout_reset"]
+
+
+def test_ties_go_by_priority_then_distribution_then_name_and_followers_travel_with_their_pass():
+    low = _plugin("low", _probe("a_low", after="gap2"), _probe("a_low_tail", after="a_low"))
+    high = _plugin("high", _probe("z_high", after="gap2", priority=5))
+    assert _order(low, high)[3:] == ["gap2", "z_high", "a_low", "a_low_tail", "qubit_reset"]
+    same = _plugin("same", _probe("b_same", after="gap2"))
+    assert _order(low, same)[3:] == ["gap2", "a_low", "a_low_tail", "b_same", "qubit_reset"]  # same priority, same
+    # distribution ('<direct>'): by name
+    before = _plugin("before", _probe("y_before", before="qubit_reset", priority=1), _probe("x_before", before="qubit_reset"))
+    assert _order(before)[-3:] == ["y_before", "x_before", "qubit_reset"]
+
+
+def test_a_disabled_anchor_hands_its_anchor_on():
+    zz = _plugin("zz", _probe("zz_probe", after="gap2"))
+    assert _order(zz, disable=("gap_insertion",)) == ["readout_reset", "leakage_removal", "zz_probe", "qubit_reset"]
+
+
+@pytest.mark.parametrize("registrations, message", [
+    ((_probe("second_first"),), r"several passes claim to run first .*'readout_reset' of plugin 'readout_reset' "
+                                r"\(demol-compiler .*\), 'second_first' of plugin 'bad' \(<direct> 0\)"),
+    ((_probe("both", after="gap1", before="gap2"),), r"plugin 'bad' \(<direct> 0\): pass 'both' declares both"),
+    ((_probe("late", after="sampling"),), r"plugin 'bad' \(<direct> 0\): pass 'late' runs after 'sampling', is the lowering"),
+    ((_probe("lost", before="warp"),), r"plugin 'bad' \(<direct> 0\): pass 'lost' runs before 'warp', which no plugin"),
+])
+def test_bad_anchors_are_refused_naming_plugin_and_pass(registrations, message):
+    with pytest.raises(PluginError, match=message):
+        _order(_plugin("bad", *registrations))
+
+
+def test_host_and_plugin_demol_errors_name_the_plugin(paper):
+    """A bad option value (the host's check) and a plugin's own DemolError subclass keep their class
+    and gain the pass and plugin in front."""
+    from demol_compiler.errors import DemolError
+
+    class ProbeError(DemolError):
+        pass
+
+    def own(ctx):
+        raise ProbeError("the probe tone does not fit")
+
+    mod = _plugin("picky", PassRegistration(name="picky", kind="stage", build=own, after="qubit_reset"))
+    with pytest.raises(ProbeError, match=r"^pass 'picky' of plugin 'picky' \(<direct> 0\): the probe tone does not fit$"):
+        _compile(paper, extra_plugins={"picky": mod})
+    spec = paper.model_copy(update={"pipeline": paper.pipeline.model_copy(update={"options": {"gap1": {"duration": "long"}}})})
+    with pytest.raises(PipelineError, match=r"pass 'gap1' of plugin 'gap_insertion' \(demol-compiler .*\): option "
+                                            r"gap1.duration must be a number"):
+        _compile(spec)

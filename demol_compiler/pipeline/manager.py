@@ -1,10 +1,13 @@
 """The pass manager: picks one provider per slot, applies disable/replace, orders the
 passes from their declared anchors, runs them and records provenance.
 
-Ordering rule: stage passes form a chain starting at the one pass with `after=None`;
-a pass anchored on slot S is placed after S (passes sharing an anchor keep name order,
-each after the previous). Disabling a slot re-anchors its followers on its own anchor.
-Lowering passes (exactly one) run after the chain.
+Ordering rule (docs/plugin-guide.md): stage passes form a chain starting at the one pass with
+neither `after` nor `before`. A pass with after=S runs directly after S, one with before=S
+directly before it; each pass carries its own followers with it. Passes anchored on the same
+side of the same slot run in order of priority (higher first), then distribution name, then
+pass name: e.g. after S: S, P(priority 5) and its followers, Q(priority 0) and its followers,
+then the built-in successor of S (BUILTIN_PRIORITY). Disabling a slot hands its anchor to the
+passes anchored on it. Exactly one lowering pass runs after the chain.
 """
 
 from __future__ import annotations
@@ -105,31 +108,61 @@ def plan_pipeline(
         found = ", ".join(p.name for p in lowering) or "none"
         raise PluginError(f"exactly one lowering (sampling) pass must be installed, found: {found}")
 
-    def anchor(slot: str) -> str | None:
-        a = stages[slot].registration.after
-        while a is not None and a in off:
-            a = stages[a].registration.after if a in stages else None
-        return a
-
     for slot, p in stages.items():
-        a = p.registration.after
-        if a is not None and a not in stages:
-            raise PluginError(f"plugin {p.plugin.label}: pass '{slot}' runs after '{a}', which no plugin provides")
-    active = sorted(s for s in stages if s not in off)
-    roots = [s for s in active if anchor(s) is None]
+        reg = p.registration
+        if reg.after is not None and reg.before is not None:
+            raise PluginError(f"plugin {p.plugin.label}: pass '{slot}' declares both after='{reg.after}' and "
+                              f"before='{reg.before}'; give one anchor")
+        for word, a in (("after", reg.after), ("before", reg.before)):
+            if a is not None and a not in stages:
+                what = "is the lowering pass" if a in chosen else "which no plugin provides"
+                raise PluginError(f"plugin {p.plugin.label}: pass '{slot}' runs {word} '{a}', {what} "
+                                  f"(stage passes: {', '.join(sorted(stages))})")
+
+    def declared(slot: str) -> tuple[str | None, str | None]:
+        reg = stages[slot].registration
+        return ("after", reg.after) if reg.after is not None else ("before", reg.before) if reg.before else (None, None)
+
+    def anchor(slot: str) -> tuple[str | None, str | None]:
+        """(word, slot) this pass is placed against; a disabled anchor hands over its own."""
+        word, a = declared(slot)
+        seen = set()
+        while a is not None and a in off and a not in seen:
+            seen.add(a)
+            word, a = declared(a)
+        return (word, a) if a is not None else (None, None)
+
+    active = [s for s in stages if s not in off]
+    roots = [s for s in active if anchor(s) == (None, None)]
     if len(roots) > 1:
-        raise PluginError(f"several passes claim to run first: {', '.join(roots)}")
+        claims = ", ".join(f"'{s}' of plugin {stages[s].plugin.label}" for s in sorted(roots))
+        raise PluginError(f"several passes claim to run first (neither after= nor before=): {claims}; "
+                          "anchor all but one on another pass")
+
+    def rank(slot: str):
+        p = stages[slot]
+        return (-p.registration.priority, p.plugin.distribution, slot)
+
+    placed: dict[tuple[str, str], list[str]] = {}
+    for s in sorted(active, key=rank):
+        word, a = anchor(s)
+        if a is not None:
+            placed.setdefault((word, a), []).append(s)
     order: list[str] = []
 
-    def place(after: str | None) -> None:
-        for slot in [s for s in active if anchor(s) == after]:
-            order.append(slot)
-            place(slot)
+    def emit(slot: str) -> None:
+        for s in placed.get(("before", slot), []):
+            emit(s)
+        order.append(slot)
+        for s in placed.get(("after", slot), []):
+            emit(s)
 
-    place(None)
+    for root in roots:
+        emit(root)
     stranded = [s for s in active if s not in order]
     if stranded:  # anchored on each other in a loop: no chain from the first pass reaches them
-        chains = "; ".join(f"'{s}' ({stages[s].plugin.label}) after '{stages[s].registration.after}'" for s in stranded)
+        chains = "; ".join(f"'{s}' of plugin {stages[s].plugin.label} {anchor(s)[0]} '{anchor(s)[1]}'"
+                           for s in sorted(stranded))
         raise PluginError(f"passes that never run, their anchors form a cycle: {chains}")
     return [stages[s] for s in order], lowering[0]
 
@@ -140,10 +173,15 @@ def _plugin_failure(p: PlannedPass, exc: Exception) -> PluginError:
 
 
 def _build(p: PlannedPass, ctx: CompileContext):
-    """Call the pass; a plugin's own exception becomes a PluginError naming it."""
+    """Call the pass. Every error names the pass and its plugin: a DemolError (the host's, e.g. a
+    bad option value or a clipped tone, or the plugin's own subclass) keeps its class with the
+    name put in front; any other exception becomes a PluginError."""
     try:
         return p.registration.build(ctx)
-    except DemolError:
+    except DemolError as exc:
+        prefix = f"pass '{p.name}' of plugin {p.plugin.label}: "
+        if not str(exc).startswith(prefix):
+            exc.args = (prefix + str(exc),)
         raise
     except Exception as exc:
         raise _plugin_failure(p, exc) from None
@@ -155,7 +193,7 @@ def run_stage(p: PlannedPass, ctx: CompileContext) -> StageBlock:
     unknown = set(ctx.options.get(p.name, {})) - set(p.registration.option_names)
     if unknown:
         raise PipelineError(
-            f"unknown option(s) for stage '{p.name}': {', '.join(sorted(unknown))} "
+            f"unknown option(s) for stage '{p.name}' of plugin {p.plugin.label}: {', '.join(sorted(unknown))} "
             f"(known: {', '.join(p.registration.option_names) or 'none'})"
         )
     block = _build(p, ctx)

@@ -17,7 +17,7 @@ import math
 from ..conventions import TWO_PI
 from ..errors import PipelineError
 from ..model.schedule import StageBlock
-from ..pipeline.hookspecs import PassRegistration, hookimpl
+from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
 
 OPTIONS = ("duration", "tau_r_multiple", "residual_photons", "target_photons")
 DEFAULT_MULTIPLES = {"gap1": 0.5, "gap2": 1.0}  # x tau_r; the paper: 0.5 and 2.0
@@ -53,10 +53,12 @@ def demol_register_passes():
     return [
         PassRegistration(
             name="gap1", kind="stage", build=_builder("gap1"), after="readout_reset", group="gap_insertion",
+            priority=BUILTIN_PRIORITY,
             description="t_gap1: resonator ring-down before leakage removal", option_names=OPTIONS,
         ),
         PassRegistration(
             name="gap2", kind="stage", build=_builder("gap2"), after="leakage_removal", group="gap_insertion",
+            priority=BUILTIN_PRIORITY,
             description="t_gap2: resonator ring-down before qubit reset", option_names=OPTIONS,
         ),
     ]

@@ -13,7 +13,7 @@ from __future__ import annotations
 from ..calibration.design import design_leakage_removal
 from ..model.schedule import StageBlock
 from ..physics.spectrum import ac_stark_transitions
-from ..pipeline.hookspecs import PassRegistration, hookimpl
+from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
 from .common import flat_top_tone, sideband_amplitude, tau_r_window
 
 OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: uncalibrated design only
@@ -52,6 +52,7 @@ def demol_register_passes():
             kind="stage",
             build=build,
             after="gap1",
+            priority=BUILTIN_PRIORITY,
             description="Stage II: multiplexed f,n -> g,n+1 sidebands",
             option_names=OPTIONS,
         )

@@ -15,7 +15,7 @@ import math
 from ..calibration.design import design_qubit_reset
 from ..model.schedule import StageBlock
 from ..physics.spectrum import ac_stark_transitions
-from ..pipeline.hookspecs import PassRegistration, hookimpl
+from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
 from .common import flat_top_tone, sideband_amplitude, tau_r_window
 
 OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: uncalibrated design only
@@ -60,6 +60,7 @@ def demol_register_passes():
             kind="stage",
             build=build,
             after="gap2",
+            priority=BUILTIN_PRIORITY,
             description="Stage III: e,0 -> f,0 -> g,1 Lambda reset",
             option_names=OPTIONS,
         )

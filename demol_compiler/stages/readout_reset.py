@@ -28,7 +28,7 @@ import numpy as np
 from ..conventions import TWO_PI
 from ..model.schedule import StageBlock
 from ..errors import PipelineError
-from ..pipeline.hookspecs import PassRegistration, hookimpl
+from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
 from .common import flat_top_tone, tau_r_window
 from ..pulses.envelopes import flat_top_erf
 
@@ -257,6 +257,7 @@ def demol_register_passes():
             kind="stage",
             build=build,
             after=None,
+            priority=BUILTIN_PRIORITY,
             description="Stage I: ef shelving, readout tone + active resonator reset (about 1 tau_r)",
             option_names=OPTIONS,
         )

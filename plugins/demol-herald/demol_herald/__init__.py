@@ -8,9 +8,7 @@ Options (pipeline.options.herald in the device spec): duration (ns), photons, t_
 
 import math
 
-from demol_compiler.model.schedule import StageBlock
-from demol_compiler.pipeline.hookspecs import PassRegistration, hookimpl
-from demol_compiler.stages.common import flat_top_tone
+from demol_compiler.plugin import PassRegistration, StageBlock, flat_top_tone, hookimpl
 
 __version__ = "0.1.0"
 
