@@ -32,7 +32,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 
 from demol_compiler.model.device import load_device  # noqa: E402
 from demol_compiler.simulation import build_model, default_dt, simulate, trace_distance  # noqa: E402
-from demol_compiler.simulation.backends import ENV_THREADS, core_budget, numba_available, team_size  # noqa: E402
+from demol_compiler.simulation.backends import numba_available  # noqa: E402
+from demol_compiler.simulation.numba_runner import ENV_THREADS, core_budget, team_size  # noqa: E402
 
 # rows: start, duration, amplitude (rad/ns), t0, t1, t_rise (ns), omega (rad/ns), phase, drag
 READOUT = np.array([[0.0, 1e4, 0.3, 0.5, 1e4, 0.3, 2 * np.pi * 6.0, 0.0, 0.0]])

@@ -131,7 +131,9 @@ def _parse_replace(items: list[str]) -> dict[str, str]:
 
 
 def _cmd_compile(args: argparse.Namespace) -> int:
-    _check_output(args.out, "--out", (".json", ".h5", ".hdf5"))
+    from .model.formats import registered_formats
+
+    _check_output(args.out, "--out", tuple(s for fmt in registered_formats() for s in fmt.suffixes))
     from .model.instruction import DemolitionMeasure
     from .pipeline.compiler import compile_schedule
     from .schedule import save_schedule
@@ -385,9 +387,9 @@ def _cmd_verify(args: argparse.Namespace) -> int:
 
 
 def _add_backend_flag(p: argparse.ArgumentParser) -> None:
-    # the names of simulation.backends.BACKENDS, spelled out so that building the parser does
-    # not import the simulation package (and jax)
-    p.add_argument("--backend", choices=("auto", "jax", "numba"), default=None,
+    from .simulation.backends import backend_names  # numpy-only: no jax while building the parser
+
+    p.add_argument("--backend", choices=backend_names(), default=None,
                    help="simulator backend (default: $DEMOL_SIM_BACKEND, else auto = numba when installed)")
 
 

@@ -10,7 +10,9 @@ The file format is specified in docs/schedule-format.md.
 """
 
 from .errors import ScheduleFileError
+from .model.formats import ScheduleFormat, register_format, registered_formats
 from .model.schedule import (
+    RECONSTRUCTION_RULES,
     SCHEMA_VERSION,
     Envelope,
     FlatTopErf,
@@ -22,18 +24,10 @@ from .model.schedule import (
     StageBlock,
     TimedSchedule,
 )
-from .model.schedule_file import (
-    FORMAT_NAME,
-    KNOWN_SCHEMA_VERSIONS,
-    RECONSTRUCTION_RULES,
-    document_json_schema,
-    load_schedule,
-    save_schedule,
-    schedule_from_document,
-    schedule_from_json,
-    schedule_to_document,
-    schedule_to_json,
-)
+from .model.schedule_document import FORMAT_NAME, KNOWN_SCHEMA_VERSIONS, schedule_from_document, schedule_to_document
+from .model.schedule_file import load_schedule, save_schedule
+from .model.schedule_json import schedule_from_json, schedule_to_json
+from .model.schedule_schema import document_json_schema
 
 __all__ = [
     "load_schedule",
@@ -48,6 +42,9 @@ __all__ = [
     "KNOWN_SCHEMA_VERSIONS",
     "FORMAT_NAME",
     "RECONSTRUCTION_RULES",
+    "ScheduleFormat",
+    "register_format",
+    "registered_formats",
     "SampledSchedule",
     "SampledLine",
     "TimedSchedule",

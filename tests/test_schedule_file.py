@@ -25,7 +25,8 @@ from hypothesis.extra import numpy as hnp
 
 from fuzz_strategies import document_paths, json_values
 
-import demol_compiler.model.schedule_file as sf
+import demol_compiler.model.formats as formats
+from demol_compiler.model.formats import get_format
 from demol_compiler.errors import ScheduleFileError
 from demol_compiler.model.device import DeviceSpec, MixerSpec, load_device
 from demol_compiler.model.instruction import DemolitionMeasure
@@ -441,23 +442,18 @@ def test_hash_mismatch_is_not_written(schedule, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.parametrize("suffix", [".json", ".h5"])
-def test_atomic_write_failure_leaves_nothing(schedule, tmp_path, monkeypatch, suffix):
-    real_write_hdf5 = sf._write_hdf5
+@pytest.mark.parametrize("name, suffix", [("json", ".json"), ("hdf5", ".h5")])
+def test_atomic_write_failure_leaves_nothing(schedule, tmp_path, monkeypatch, name, suffix):
+    """A format's writer that completes the temporary file and then fails leaves no file."""
+    from dataclasses import replace
 
-    def failing_hdf5(s, path):
-        real_write_hdf5(s, path)  # the temp file is complete ...
-        raise RuntimeError("disk on fire")  # ... and then serialisation fails
+    real = get_format(name)
 
-    real_dumps = json.dumps
+    def failing(s, path):
+        real.write(s, path)  # the temp file is complete ...
+        raise RuntimeError("disk on fire")  # ... and then the writer fails
 
-    def failing_dumps(obj, *args, **kwargs):
-        if isinstance(obj, list) and len(obj) == 3456:
-            raise RuntimeError("disk on fire")
-        return real_dumps(obj, *args, **kwargs)
-
-    monkeypatch.setattr(sf, "_write_hdf5", failing_hdf5)
-    monkeypatch.setattr(sf.json, "dumps", failing_dumps)
+    monkeypatch.setitem(formats._registry._ensure(), name, replace(real, write=failing))
     with pytest.raises(RuntimeError, match="disk on fire"):
         save_schedule(schedule, tmp_path / f"s{suffix}")
     assert list(tmp_path.iterdir()) == []
@@ -471,7 +467,7 @@ def test_failed_rename_leaves_old_file_and_no_temp(schedule, tmp_path, monkeypat
     def boom(src, dst):
         raise OSError(28, "No space left on device")
 
-    monkeypatch.setattr(sf.os, "replace", boom)
+    monkeypatch.setattr(os, "replace", boom)
     with pytest.raises(ScheduleFileError, match="No space left"):
         save_schedule(schedule, path)
     assert list(tmp_path.iterdir()) == [path] and path.read_bytes() == b"old contents"

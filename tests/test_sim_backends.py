@@ -7,7 +7,7 @@ import pytest
 
 from demol_compiler.model.device import load_device
 from demol_compiler.simulation import build_model, simulate, trace_distance
-from demol_compiler.simulation import backends
+from demol_compiler.simulation import backends, numba_runner
 from demol_compiler.simulation.backends import numba_available, resolve_backend
 
 needs_numba = pytest.mark.skipif(not numba_available(), reason="numba not installed (extra 'fast')")
@@ -112,7 +112,7 @@ def test_rows_split_between_threads_give_the_same_state(loud_model, with_error):
     from demol_compiler.simulation import parse_initial
 
     d, steps = loud_model.dim, 40
-    runner = backends.NumbaRunner(loud_model, 0.005, with_error, threads=3)
+    runner = numba_runner.NumbaRunner(loud_model, 0.005, with_error, threads=3)
     times = runner.stage_times(7, steps)
     oq, orr = drive_from_packed(times, SIDEBAND), drive_from_packed(times, READOUT)
     rho0 = np.array(parse_initial("e+0.1f", loud_model).reshape(d, d), dtype=np.complex128)
@@ -149,30 +149,30 @@ def test_an_aborted_barrier_releases_its_waiters():
 
 
 def test_thread_budget_from_the_environment(monkeypatch):
-    monkeypatch.setenv(backends.ENV_THREADS, "4")
-    assert backends.core_budget() == 4
+    monkeypatch.setenv(numba_runner.ENV_THREADS, "4")
+    assert numba_runner.core_budget() == 4
     for bad in ("0", "two", "-3"):
-        monkeypatch.setenv(backends.ENV_THREADS, bad)
+        monkeypatch.setenv(numba_runner.ENV_THREADS, bad)
         with pytest.raises(ValueError, match=r"\$DEMOL_SIM_THREADS must be a positive integer"):
-            backends.core_budget()
+            numba_runner.core_budget()
 
 
 @needs_numba
 def test_team_size_from_cores_states_and_rows(monkeypatch):
-    monkeypatch.setenv(backends.ENV_THREADS, "4")
-    if backends.team_size(1, 125) > 1:  # not on Windows
-        assert backends.team_size(1, 128) == 4
-        assert backends.team_size(1, 125) == 3  # at least 32 rows each
-        assert backends.team_size(2, 125) == 2
-        assert backends.team_size(3, 125) == 1
-        assert backends.team_size(1, 40) == 1  # too few rows to split
-    monkeypatch.setenv(backends.ENV_THREADS, "1")
-    assert backends.team_size(1, 125) == 1
+    monkeypatch.setenv(numba_runner.ENV_THREADS, "4")
+    if numba_runner.team_size(1, 125) > 1:  # not on Windows
+        assert numba_runner.team_size(1, 128) == 4
+        assert numba_runner.team_size(1, 125) == 3  # at least 32 rows each
+        assert numba_runner.team_size(2, 125) == 2
+        assert numba_runner.team_size(3, 125) == 1
+        assert numba_runner.team_size(1, 40) == 1  # too few rows to split
+    monkeypatch.setenv(numba_runner.ENV_THREADS, "1")
+    assert numba_runner.team_size(1, 125) == 1
 
 
 def test_concurrent_simulations_share_the_core_budget(monkeypatch):
-    monkeypatch.setenv(backends.ENV_THREADS, "3")
-    cores = backends._Cores()
+    monkeypatch.setenv(numba_runner.ENV_THREADS, "3")
+    cores = numba_runner._Cores()
     assert cores.claim(2) == 2
     assert cores.claim(2) == 1  # one core left
     assert cores.claim(2) == 1  # none left: a state still runs on its own thread
@@ -188,36 +188,36 @@ def test_simulate_splits_a_lone_state_between_idle_cores(monkeypatch):
     model = build_model(load_device("paper"), levels=(3, 22))
     claims = []
 
-    class Recording(backends._Cores):
+    class Recording(numba_runner._Cores):
         def claim(self, wanted):
             granted = super().claim(wanted)
             claims.append(granted)
             return granted
 
-    monkeypatch.setattr(backends, "_cores", Recording())
+    monkeypatch.setattr(numba_runner, "_cores", Recording())
     runs = {}
     for budget in ("1", "2"):
-        monkeypatch.setenv(backends.ENV_THREADS, budget)
+        monkeypatch.setenv(numba_runner.ENV_THREADS, budget)
         claims.clear()
         runs[budget] = simulate(model, DRIVES, "e", 0.2, observe_every=0.1, error_estimate=True, progress=False,
                                 backend="numba")
-        assert set(claims) == {int(budget) if backends.team_size(1, model.dim) > 1 else 1}
-    assert backends._cores.busy == 0  # every claim released
+        assert set(claims) == {int(budget) if numba_runner.team_size(1, model.dim) > 1 else 1}
+    assert numba_runner._cores.busy == 0  # every claim released
     _assert_same(runs["1"], runs["2"], tol=1e-14)
     assert runs["2"].integration_error == pytest.approx(runs["1"].integration_error, rel=1e-12)
 
 
 def test_thread_cap_limits_the_states_run_at_once(monkeypatch):
-    from demol_compiler.simulation.api import _workers
+    numba = backends.get_backend("numba")
 
-    monkeypatch.delenv(backends.ENV_THREADS, raising=False)
+    monkeypatch.delenv(numba_runner.ENV_THREADS, raising=False)
     import os
 
-    assert _workers(3, "numba") == (3 if (os.cpu_count() or 1) >= 2 else 1)  # a thread per state, to 2x the cores
-    monkeypatch.setenv(backends.ENV_THREADS, "1")
-    assert _workers(3, "numba") == 1
-    monkeypatch.setenv(backends.ENV_THREADS, "2")
-    assert _workers(3, "numba") == 2
+    assert numba.workers(3) == (3 if (os.cpu_count() or 1) >= 2 else 1)  # a thread per state, to 2x the cores
+    monkeypatch.setenv(numba_runner.ENV_THREADS, "1")
+    assert numba.workers(3) == 1
+    monkeypatch.setenv(numba_runner.ENV_THREADS, "2")
+    assert numba.workers(3) == 2
 
 
 def test_cli_backend_choices_are_the_backends():
@@ -228,4 +228,4 @@ def test_cli_backend_choices_are_the_backends():
     sub = next(a for a in _parser()._actions if isinstance(a, argparse._SubParsersAction))
     for name in ("simulate", "verify"):
         flag = next(a for a in sub.choices[name]._actions if "--backend" in a.option_strings)
-        assert tuple(flag.choices) == backends.BACKENDS
+        assert tuple(flag.choices) == backends.backend_names()

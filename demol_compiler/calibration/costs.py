@@ -9,8 +9,7 @@ the same gradient to round-off."""
 
 from __future__ import annotations
 
-import jax
-import jax.numpy as jnp
+from ..jax64 import jax, jnp
 import numpy as np
 
 from .parametrize import StageParametrization

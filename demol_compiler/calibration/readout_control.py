@@ -80,8 +80,7 @@ def readout_estimate_cost(param: StageParametrization, phys, *, transmon_line: s
                           dt: float = 0.5, w_g: float = 0.5, reset_weight: float = 1.0, eta: float = 1.0,
                           decay_bins: int = 12) -> StageCost:
     """C_I of the module docstring as a function of the coordinates x (jax-differentiable)."""
-    import jax
-    import jax.numpy as jnp
+    from ..jax64 import jax, jnp
     from jax.scipy.special import erfc
 
     from ..readout.estimate import midpoint_grid, readout_branches, resonator_frame_drive, shelve_time, snr_estimate
@@ -121,7 +120,7 @@ def optimise_readout(device, qubit: str, pulses, window: float, *, w_g: float = 
                      drive_max: float = DRIVE_MAX, maxiter: int = 80, seed: int = 0, jitter: float = 0.0,
                      checkpoint: Path | None = None, progress: bool = True, dt: float = 0.5, decay_bins: int = 12):
     """L-BFGS-B of C_I from the tones `pulses` (e.g. `initial_tones`): (pulses, figures)."""
-    import jax
+    from ..jax64 import jax
 
     from ..readout.estimate import ReadoutPhysics
     from .optimize import optimise

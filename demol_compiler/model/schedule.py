@@ -19,6 +19,7 @@ from .device import DeviceSpec, MixerSpec
 from .instruction import DemolitionMeasure
 
 __all__ = [
+    "RECONSTRUCTION_RULES",
     "SCHEMA_VERSION",
     "FlatTopErf",
     "Envelope",
@@ -33,6 +34,22 @@ __all__ = [
 
 #: Version of the schedule file schema (docs/schedule-format.md).
 SCHEMA_VERSION = "1.0"
+
+#: The reconstruction rules a schedule may name (how the AWG turns samples into Omega(t)), each with
+#: the description written into schedule files; implemented in demol_compiler.pulses.reconstruction.
+RECONSTRUCTION_RULES = {
+    "bandlimited": (
+        "I and Q are each rebuilt by ideal band-limited (Whittaker-Shannon) interpolation of "
+        "the samples, the AWG holding its first sample before the record and its last after it; "
+        "then the mixer model and the LO: "
+        "Omega(t) = scale*[I_eff(t) cos(2 pi f_LO t) - Q_eff(t) sin(2 pi f_LO t)] (rad/ns)"
+    ),
+    "zoh": (
+        "zero-order hold: sample k is held over [t0 + k/sample_rate, t0 + (k+1)/sample_rate), "
+        "no filter; then the mixer model and the LO: "
+        "Omega(t) = scale*[I_eff(t) cos(2 pi f_LO t) - Q_eff(t) sin(2 pi f_LO t)] (rad/ns)"
+    ),
+}
 
 
 class FlatTopErf(FrozenModel):

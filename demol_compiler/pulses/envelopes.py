@@ -22,6 +22,7 @@ def erf_for(xp: ModuleType):
         from scipy.special import erf
 
         return erf
+    from ..jax64 import jax  # noqa: F401 - 64-bit floats before jax.scipy
     from jax.scipy.special import erf
 
     return erf

@@ -21,12 +21,12 @@ import numpy as np
 from scipy.interpolate import CubicSpline
 
 from ..conventions import TWO_PI
-from ..model.schedule import SampledLine
+from ..model.schedule import RECONSTRUCTION_RULES, SampledLine
 from .sampling import apply_mixer
 
 __all__ = ["RULES", "UPSAMPLE", "PAD", "PiecewiseDrive", "reconstruct_line", "evaluate_drive", "shift_drive"]
 
-RULES = ("bandlimited", "zoh")
+RULES = tuple(RECONSTRUCTION_RULES)  # the first is the default
 UPSAMPLE = 16
 PAD = 64
 

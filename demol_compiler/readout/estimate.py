@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import numpy as np
 
 def _jnp():
-    import jax.numpy as jnp
+    from ..jax64 import jnp
 
     return jnp
 
@@ -69,8 +69,7 @@ class Branch:
 def pointer_moments(eps, detuning, dt: float, kappa: float, gamma: float):
     """(A, n, M) at the grid midpoints for drive eps (complex, rad/ns) and detuning (rad/ns),
     both sampled on the midpoints of a grid of step dt (ns); RK4 per step. jax-traceable."""
-    import jax
-    import jax.numpy as jnp
+    from ..jax64 import jax, jnp
 
     def rhs(y, e, lam1, lam2):
         a, n, m = y
@@ -96,7 +95,7 @@ def pointer_moments(eps, detuning, dt: float, kappa: float, gamma: float):
 def signal_statistics(w, moments, detuning, dt: float, kappa: float, gamma: float, eta: float):
     """(mean, variance) of S = Re sum_k w_k* J_k for one branch; w (complex, per grid step)
     multiplies the record increments J_k = sqrt(eta kappa) alpha_k dt + dZ_k."""
-    import jax.numpy as jnp
+    from ..jax64 import jnp
 
     a, n, m = moments
     lam = 1j * jnp.asarray(detuning) + 0.5 * kappa + 0.25 * gamma
@@ -124,8 +123,7 @@ def snr_estimate(eps, branches_g, branches_e, dt: float, kappa: float, gamma: fl
     Returns a dict of jax scalars: snr, white_fraction (white noise share of Var S, mean of
     the two states), photon numbers at the end (largest branch: final_photons_s; branch
     mean: mean_final_photons_s) and the peak over branches and time. jax-differentiable in eps."""
-    import jax
-    import jax.numpy as jnp
+    from ..jax64 import jax, jnp
 
     moments = jax.vmap(pointer_moments, in_axes=(0, 0, None, None, None))
     statistics = jax.vmap(signal_statistics, in_axes=(None, 0, 0, None, None, None, None))
@@ -342,7 +340,7 @@ def estimate_pulses_snr(device, qubit: str, pulses, duration: float, *, eta: flo
                         shelved_fraction: float = 1.0, decay_bins: int = 12, phys: ReadoutPhysics | None = None) -> dict:
     """SNR estimate of a readout window of `pulses` (PulseEvents, block-local times, ns) on
     `qubit` of `device` (see module docstring and `estimate_schedule_snr`). Returns floats."""
-    import jax
+    from ..jax64 import jax
 
     jax.config.update("jax_enable_x64", True)
     tau, eps, transmon = _tones(device, qubit, pulses, duration, dt)

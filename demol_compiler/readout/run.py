@@ -147,7 +147,7 @@ def run_readout(
     the spec's (5 x 25). Trajectory i of state s uses the PRNG stream (seed, s, i), so
     results depend on the seed only, not on batch_size or workers. bar_position: the tqdm row
     of the progress bar when other bars run at the same time (`demol verify`)."""
-    import jax
+    from ..jax64 import jax
     from tqdm.auto import tqdm
 
     from ..simulation.operators import build_model

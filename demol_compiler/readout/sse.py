@@ -45,8 +45,7 @@ drift <a_r> h is the trapezoid of its values at the start of the step and after 
 from __future__ import annotations
 
 from dataclasses import dataclass
-import jax
-import jax.numpy as jnp
+from ..jax64 import jax, jnp
 import numpy as np
 
 from ..simulation.operators import LindbladModel

@@ -1,28 +1,32 @@
-"""Lab-frame Lindblad simulator in JAX (float64; see docs/simulator.md).
+"""Lab-frame Lindblad simulator (float64; see docs/simulator.md): jax as the reference and the
+differentiable/GPU path, fused numba kernels as the fast CPU path (`backends`).
 
-Importing this package imports jax and enables 64-bit floats (jax_enable_x64)."""
+Importing this package, or its numpy-only modules (`operators`, `initial`, `backends`,
+`tableau`, `result`), does not import jax; the names below load their modules on first use,
+and every module that uses jax gets it with 64-bit floats on (`demol_compiler.jax64`)."""
 
-import jax
+_EXPORTS = {
+    "DEFAULT_LEVELS": "operators",
+    "LindbladModel": "operators",
+    "build_model": "operators",
+    "SimulationResult": "result",
+    "default_dt": "api",
+    "fastest_frequency": "api",
+    "simulate": "api",
+    "trace_distance": "api",
+    "drives_from_schedule": "drives",
+    "evolve": "evolve",
+    "parse_initial": "initial",
+}
 
-jax.config.update("jax_enable_x64", True)
+__all__ = sorted(_EXPORTS)
 
-from .api import default_dt, fastest_frequency, simulate, trace_distance  # noqa: E402
-from .drives import drives_from_schedule  # noqa: E402
-from .evolve import evolve  # noqa: E402
-from .initial import parse_initial  # noqa: E402
-from .operators import DEFAULT_LEVELS, LindbladModel, build_model  # noqa: E402
-from .result import SimulationResult  # noqa: E402
 
-__all__ = [
-    "DEFAULT_LEVELS",
-    "LindbladModel",
-    "SimulationResult",
-    "build_model",
-    "default_dt",
-    "drives_from_schedule",
-    "evolve",
-    "fastest_frequency",
-    "parse_initial",
-    "simulate",
-    "trace_distance",
-]
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        import importlib
+
+        value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

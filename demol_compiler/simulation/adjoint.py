@@ -27,7 +27,7 @@ import numpy as np
 
 from . import tableau as tb
 from .drives import split_drive
-from .backends import kernel_constants
+from .numba_runner import kernel_constants
 from .operators import LindbladModel
 
 __all__ = ["AdjointGradient", "value_and_grad", "time_grid", "SEGMENT_STEPS"]
@@ -101,10 +101,9 @@ class AdjointGradient:
 
     def __init__(self, model: LindbladModel, rho0: np.ndarray, drives_of: Callable, t_stop: float, dt: float,
                  cost: Callable, *, n_intervals: int = 1, workers: int | None = None):
-        import jax
-        import jax.numpy as jnp
+        from ..jax64 import jax, jnp
 
-        from .backends import core_budget
+        from .numba_runner import core_budget
 
         self.model = model
         self.rho0 = np.asarray(rho0, dtype=np.complex128)
@@ -127,7 +126,7 @@ class AdjointGradient:
         self._cost = jax.jit(jax.value_and_grad(lambda s: jnp.real(cost(s))))
 
     def __call__(self, x) -> tuple[float, np.ndarray]:
-        import jax.numpy as jnp
+        from ..jax64 import jnp
 
         x = jnp.asarray(x)
         oq, orr = (np.ascontiguousarray(np.asarray(v, dtype=np.float64)) for v in self._drive_values(x))
@@ -148,7 +147,7 @@ class AdjointGradient:
 
     def _forward(self, b: int, oq: np.ndarray, orr: np.ndarray):
         """Checkpoints at every segment start and the states after each interval of state b."""
-        from .backends import runner_for_this_thread
+        from .numba_runner import runner_for_this_thread
 
         runner = runner_for_this_thread(self.model, self.dt, False)  # the fast forward kernel, one thread
         y = np.array(self.rho0[b], order="C")

@@ -6,9 +6,7 @@ H0 (exact; see `rhs`) and returns lab-frame density matrices.
 
 from __future__ import annotations
 
-import functools
 import math
-import os
 import threading
 import time
 from typing import Any, Sequence
@@ -18,7 +16,7 @@ import numpy as np
 from .drives import max_drive_frequency, split_drive
 from .initial import parse_initial
 from .operators import LindbladModel, to_lab_frame
-from .result import SimulationResult
+from .result import SimulationResult, observables_numpy
 
 __all__ = ["simulate", "default_dt", "fastest_frequency", "DT_PHASE", "trace_distance"]
 
@@ -76,41 +74,14 @@ def _chunk_size(n: int, progress: bool) -> int:
     return 1
 
 
-def _workers(batch: int, backend: str) -> int:
-    """Threads for a batch on CPU, one state per thread. Both CPU paths release the GIL, and one
-    5 x 25 state keeps about one core busy: two states in two threads ran 2.3x the single-state
-    throughput on this 2-core machine (jax). The fused kernels give every state its own thread
-    up to twice the core count, so that e.g. three states on two cores share the cores evenly
-    instead of the third running alone at the end; $DEMOL_SIM_THREADS caps them."""
-    from .backends import thread_cap
-    from .integrate import batch_mode
-
-    cores = os.cpu_count() or 1
-    if batch <= 1 or (backend == "jax" and batch_mode() != "map"):  # 'map' is the CPU mode
-        return 1
-    if backend == "numba":
-        cap = thread_cap()
-        if cap is not None:
-            return max(1, min(batch, cap))
-        if batch <= 2 * cores:
-            return batch
-    return max(1, min(batch, cores))
-
-
-def _slice_params(p, flag: bool, sl: slice):
-    if p is None or not flag:
-        return p
-    return tuple(x[sl] for x in p) if isinstance(p, tuple) else p[sl]
-
-
-#: Longest block of steps whose drive values the numba path evaluates at once (memory bound).
-_NUMBA_BLOCK_STEPS = 2048
-
-
 def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, progress, bq, br, backend="jax"):
-    """Integrate a batch of states; on CPU, states run concurrently in threads (`_workers`)."""
+    """Integrate a batch of states on the registered `backend`; on CPU, states run concurrently
+    in threads (its `workers`)."""
+    from .backends import BatchJob, get_backend
+
+    impl = get_backend(backend)
     batch = rho0.shape[0]
-    workers = _workers(batch, backend)
+    workers = impl.workers(batch)
     groups = [slice(b, b + 1) for b in range(batch)] if workers > 1 else [slice(0, batch)]
     chunk = _chunk_size(n_obs, progress)
     bar, lock = None, threading.Lock()
@@ -125,12 +96,8 @@ def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, prog
             with lock:
                 bar.update(states * chunk * steps_per_obs * dt)
 
-    if backend == "numba":
-        run_group = _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, bq, br,
-                                 chunk, advance_bar)
-    else:
-        run_group = _jax_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, bq, br,
-                               chunk, advance_bar, bar is not None)
+    run_group = impl.group(BatchJob(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, bq, br, chunk,
+                                    advance_bar, bar is not None))
     if workers > 1:
         from concurrent.futures import ThreadPoolExecutor
 
@@ -147,77 +114,6 @@ def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, prog
     err = np.concatenate([np.broadcast_to(r[1], (g.stop - g.start,)) for r, g in zip(results, groups)])
     obs = {k: np.concatenate([r[2][k] for r in results], axis=0) for k in results[0][2]}
     return rho, err, obs
-
-
-def _jax_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, bq, br, chunk, advance_bar,
-               sync_each_chunk):
-    import jax.numpy as jnp
-
-    from .integrate import compiled_chunk
-
-    fn = compiled_chunk(model, kq, kr, steps_per_obs, chunk, dt, with_error, bq, br)
-    pq_all, pr_all = _cast_params(pq, jnp.asarray), _cast_params(pr, jnp.asarray)
-
-    def run_group(sl: slice):
-        rho = jnp.asarray(rho0[sl])
-        pq_j = _slice_params(pq_all, bq, sl)
-        pr_j = _slice_params(pr_all, br, sl)
-        parts, err = [], 0.0
-        for c in range(n_obs // chunk):
-            n0 = jnp.asarray(c * chunk * steps_per_obs, dtype=jnp.int64)
-            rho, e, obs = fn(rho, n0, pq_j, pr_j)
-            parts.append(obs)
-            err = err + e
-            if sync_each_chunk:
-                rho.block_until_ready()
-                advance_bar(sl.stop - sl.start)
-        obs = {k: np.concatenate([np.asarray(o[k]) for o in parts], axis=1) for k in parts[0]}
-        return np.asarray(rho), np.asarray(err), obs
-
-    return run_group
-
-
-def _numba_group(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, bq, br, chunk, advance_bar):
-    from .backends import runner_for_this_thread, team_size
-
-    nq, nr, d = model.n_q, model.n_r, model.dim
-    team = team_size(rho0.shape[0], d)  # threads each state's rows may be split between
-
-    as_f64 = functools.partial(np.asarray, dtype=np.float64)
-    pq_np, pr_np = _cast_params(pq, as_f64), _cast_params(pr, as_f64)
-
-    def run_group(sl: slice):
-        runner = runner_for_this_thread(model, dt, with_error, team)  # own work buffers: one per thread
-        rhos, errs, per_state = [], [], []
-        for b in range(sl.start, sl.stop):
-            pqb = pq_np[b] if bq else pq_np
-            prb = pr_np[b] if br else pr_np
-            rho = np.array(rho0[b].reshape(d, d), dtype=np.complex128, order="C")
-            err, obs = 0.0, []
-            for k in range(n_obs):
-                start = k * steps_per_obs
-                for n0 in range(start, start + steps_per_obs, _NUMBA_BLOCK_STEPS):
-                    steps = min(_NUMBA_BLOCK_STEPS, start + steps_per_obs - n0)
-                    times = runner.stage_times(n0, steps)
-                    err += runner.advance(rho, times, kq.evaluate(times, pqb, xp=np), kr.evaluate(times, prb, xp=np),
-                                          first_step=n0)
-                obs.append(_observe_numpy(model, rho.reshape(1, nq, nr, nq, nr)))
-                if (k + 1) % chunk == 0:
-                    advance_bar(1)
-            rhos.append(rho.reshape(nq, nr, nq, nr))
-            errs.append(err)
-            per_state.append({key: np.concatenate([o[key] for o in obs], axis=0) for key in obs[0]})
-        stacked = {key: np.stack([p[key] for p in per_state]) for key in per_state[0]}
-        return np.stack(rhos), np.asarray(errs), stacked
-
-    return run_group
-
-
-def _cast_params(p, asarray):
-    """Drive parameters (None, an array or a tuple of arrays) through `asarray`."""
-    if p is None:
-        return None
-    return tuple(asarray(x) for x in p) if isinstance(p, tuple) else asarray(p)
 
 
 def simulate(
@@ -300,7 +196,7 @@ def simulate(
     reduced = np.einsum("bimjm->bij", final.reshape(batch, model.n_q, model.n_r, model.n_q, model.n_r))
 
     # observables at t = 0 from the initial state, then after every interval
-    obs0 = _observe_numpy(model, rho0)
+    obs0 = observables_numpy(model, rho0)
     times = np.arange(n_obs + 1) * (steps_per_obs * dt_used)
     cat = {k: np.concatenate([obs0[k][:, None], obs[k]], axis=1) for k in obs}
     return SimulationResult(
@@ -320,17 +216,3 @@ def simulate(
         error_method=method,
         backend=backend,
     )
-
-
-def _observe_numpy(model: LindbladModel, rho: np.ndarray) -> dict[str, np.ndarray]:
-    d = np.einsum("bimim->bim", rho).real
-    dist = d.sum(axis=1)
-    sub = np.einsum("bimin->bmn", rho)
-    sr = np.sqrt(np.arange(1, model.n_r))
-    alpha = np.sum(sr * np.diagonal(sub, offset=-1, axis1=1, axis2=2), axis=-1)
-    return {
-        "populations": d.sum(axis=2),
-        "photon_distribution": dist,
-        "photon_number": dist @ np.arange(model.n_r),
-        "alpha": alpha,
-    }

@@ -1,30 +1,241 @@
-"""Choice of forward solver and the driver of the fused CPU kernels (`fused`).
+"""Simulator backends: the protocol every forward solver implements, their registry, and the
+driver of the fused CPU kernels (`fused`).
 
-Two implementations of the same equations, step and time grid:
+Two built-in implementations of the same equations, step and time grid:
   'jax'   -- `integrate` (XLA): the reference, differentiable (`evolve`), runs on GPU;
   'numba' -- `fused` (optional dependency, `pip install "demol-compiler[fast]"`): about 2.5x
              faster per state on CPU (docs/benchmarks.md); gradients through its adjoint
              (`adjoint`).
 'auto' picks numba when it is installed and jax runs on CPU, else jax. The environment
-variable DEMOL_SIM_BACKEND (jax | numba | auto) overrides the default of `simulate`.
+variable DEMOL_SIM_BACKEND (a registered name or auto) overrides the default of `simulate`.
+Other distributions add backends through the entry-point group `demol_compiler.backends`
+(each entry names a SimulatorBackend instance) or `register_backend`; the CLI's --backend
+choices are `backend_names()`. The fused kernels' driver is `numba_runner`. This module
+imports neither jax nor numba until they are used.
 """
 
 from __future__ import annotations
 
+import functools
 import os
-import threading
+from dataclasses import dataclass
 from functools import lru_cache
+from typing import Any, Callable
 
 import numpy as np
 
-from . import tableau as tb
-from .operators import LindbladModel, dissipator_diagonal, jump_rates
+from ..extension_registry import ExtensionRegistry
+from .numba_runner import runner_for_this_thread, team_size, thread_cap
+from .operators import LindbladModel
+from .result import observables_numpy
 
-__all__ = ["BACKENDS", "ENV_BACKEND", "ENV_THREADS", "numba_available", "resolve_backend", "thread_cap", "core_budget",
-           "team_size", "kernel_constants", "NumbaRunner", "runner_for_this_thread"]
+__all__ = ["ENTRY_POINT_GROUP", "ENV_BACKEND", "BatchJob", "SimulatorBackend", "register_backend", "unregister_backend",
+           "backend_names", "get_backend", "numba_available", "resolve_backend"]
 
-BACKENDS = ("auto", "jax", "numba")
+ENTRY_POINT_GROUP = "demol_compiler.backends"
 ENV_BACKEND = "DEMOL_SIM_BACKEND"
+
+
+@dataclass(frozen=True)
+class BatchJob:
+    """One `simulate` call's work as a backend receives it. The solver integrates the
+    interaction-picture state (`rhs`) from t = 0 in n_obs intervals of steps_per_obs fixed steps
+    of dt (ns), on the grid `tableau.stage_times` gives, with the drive values
+    kind_q.evaluate(times, params_q) (rad/ns; params with a leading batch axis when batched_q).
+    rho0: (B, N_q, N_r, N_q, N_r). chunk: intervals between calls of advance_bar(states) (the
+    progress bar); sync_each_chunk: a bar is shown (asynchronous backends wait for each chunk)."""
+
+    model: LindbladModel
+    kind_q: Any
+    params_q: Any
+    kind_r: Any
+    params_r: Any
+    rho0: np.ndarray
+    n_obs: int
+    steps_per_obs: int
+    dt: float
+    with_error: bool
+    batched_q: bool
+    batched_r: bool
+    chunk: int
+    advance_bar: Callable[[int], None]
+    sync_each_chunk: bool
+
+
+class SimulatorBackend:
+    """What a forward solver provides (subclass it, or duck-type the same attributes).
+
+    name, description: its registry name (the --backend choice) and a line for --help.
+    unavailable() -> str | None: None when usable here, else why not (e.g. what to install).
+    workers(batch) -> int: threads `simulate` runs the batch's states in (1: all in one call).
+    group(job) -> run(slice) -> (rho (b, N_q, N_r, N_q, N_r), err (b,) or scalar, observables):
+        run integrates the states job.rho0[slice] and returns their final interaction-picture
+        states, their summed embedded error estimates (0 without job.with_error), and
+        `result.observables_numpy` of the state after each of the n_obs intervals, stacked on
+        axis 1. It may be called from several threads at once.
+    """
+
+    name = ""
+    description = ""
+
+    def unavailable(self) -> str | None:
+        return None
+
+    def workers(self, batch: int) -> int:
+        return 1
+
+    def group(self, job: BatchJob):  # pragma: no cover - the protocol
+        raise NotImplementedError
+
+
+def _cast_params(p, asarray):
+    """Drive parameters (None, an array or a tuple of arrays) through `asarray`."""
+    if p is None:
+        return None
+    return tuple(asarray(x) for x in p) if isinstance(p, tuple) else asarray(p)
+
+
+def _slice_params(p, flag: bool, sl: slice):
+    if p is None or not flag:
+        return p
+    return tuple(x[sl] for x in p) if isinstance(p, tuple) else p[sl]
+
+
+class JaxBackend(SimulatorBackend):
+    """`integrate`'s XLA program: one call per chunk of intervals, batches mapped on CPU."""
+
+    name = "jax"
+    description = "XLA (the reference; differentiable; GPU when jax sees one)"
+
+    def workers(self, batch: int) -> int:
+        """One 5 x 25 state keeps about one core busy: two states in two threads ran 2.3x the
+        single-state throughput on a 2-core machine."""
+        from .integrate import batch_mode
+
+        if batch <= 1 or batch_mode() != "map":  # 'map' is the CPU mode
+            return 1
+        return max(1, min(batch, os.cpu_count() or 1))
+
+    def group(self, job: BatchJob):
+        from ..jax64 import jnp
+        from .integrate import compiled_chunk
+
+        fn = compiled_chunk(job.model, job.kind_q, job.kind_r, job.steps_per_obs, job.chunk, job.dt, job.with_error,
+                            job.batched_q, job.batched_r)
+        pq_all, pr_all = _cast_params(job.params_q, jnp.asarray), _cast_params(job.params_r, jnp.asarray)
+
+        def run_group(sl: slice):
+            rho = jnp.asarray(job.rho0[sl])
+            pq_j = _slice_params(pq_all, job.batched_q, sl)
+            pr_j = _slice_params(pr_all, job.batched_r, sl)
+            parts, err = [], 0.0
+            for c in range(job.n_obs // job.chunk):
+                n0 = jnp.asarray(c * job.chunk * job.steps_per_obs, dtype=jnp.int64)
+                rho, e, obs = fn(rho, n0, pq_j, pr_j)
+                parts.append(obs)
+                err = err + e
+                if job.sync_each_chunk:
+                    rho.block_until_ready()
+                    job.advance_bar(sl.stop - sl.start)
+            obs = {k: np.concatenate([np.asarray(o[k]) for o in parts], axis=1) for k in parts[0]}
+            return np.asarray(rho), np.asarray(err), obs
+
+        return run_group
+
+
+#: Longest block of steps whose drive values the numba path evaluates at once (memory bound).
+_NUMBA_BLOCK_STEPS = 2048
+
+
+class NumbaBackend(SimulatorBackend):
+    """The fused kernels (`fused`), one state per thread, rows split in teams on idle cores."""
+
+    name = "numba"
+    description = "fused CPU kernels (pip install \"demol-compiler[fast]\")"
+
+    def unavailable(self) -> str | None:
+        return None if numba_available() else 'backend "numba" needs numba: pip install "demol-compiler[fast]" (or pip install numba)'
+
+    def workers(self, batch: int) -> int:
+        """Every state its own thread up to twice the core count, so that e.g. three states on two
+        cores share the cores evenly instead of the third running alone at the end;
+        $DEMOL_SIM_THREADS caps them."""
+        cores = os.cpu_count() or 1
+        if batch <= 1:
+            return 1
+        cap = thread_cap()
+        if cap is not None:
+            return max(1, min(batch, cap))
+        return batch if batch <= 2 * cores else max(1, min(batch, cores))
+
+    def group(self, job: BatchJob):
+        model, dt = job.model, job.dt
+        nq, nr, d = model.n_q, model.n_r, model.dim
+        team = team_size(job.rho0.shape[0], d)  # threads each state's rows may be split between
+        as_f64 = functools.partial(np.asarray, dtype=np.float64)
+        pq_np, pr_np = _cast_params(job.params_q, as_f64), _cast_params(job.params_r, as_f64)
+
+        def run_group(sl: slice):
+            runner = runner_for_this_thread(model, dt, job.with_error, team)  # own work buffers: one per thread
+            rhos, errs, per_state = [], [], []
+            for b in range(sl.start, sl.stop):
+                pqb = pq_np[b] if job.batched_q else pq_np
+                prb = pr_np[b] if job.batched_r else pr_np
+                rho = np.array(job.rho0[b].reshape(d, d), dtype=np.complex128, order="C")
+                err, obs = 0.0, []
+                for k in range(job.n_obs):
+                    start = k * job.steps_per_obs
+                    for n0 in range(start, start + job.steps_per_obs, _NUMBA_BLOCK_STEPS):
+                        steps = min(_NUMBA_BLOCK_STEPS, start + job.steps_per_obs - n0)
+                        times = runner.stage_times(n0, steps)
+                        err += runner.advance(rho, times, job.kind_q.evaluate(times, pqb, xp=np),
+                                              job.kind_r.evaluate(times, prb, xp=np), first_step=n0)
+                    obs.append(observables_numpy(model, rho.reshape(1, nq, nr, nq, nr)))
+                    if (k + 1) % job.chunk == 0:
+                        job.advance_bar(1)
+                rhos.append(rho.reshape(nq, nr, nq, nr))
+                errs.append(err)
+                per_state.append({key: np.concatenate([o[key] for o in obs], axis=0) for key in obs[0]})
+            stacked = {key: np.stack([p[key] for p in per_state]) for key in per_state[0]}
+            return np.stack(rhos), np.asarray(errs), stacked
+
+        return run_group
+
+
+def _check(backend, backends: dict, source: str) -> None:
+    from ..errors import PluginError
+
+    name = getattr(backend, "name", "")
+    if not isinstance(name, str) or not name or name == "auto" or name != name.strip().lower():
+        raise PluginError(f"{source}: a simulator backend needs a lower-case name other than 'auto' (got {name!r})")
+    if not all(callable(getattr(backend, a, None)) for a in ("unavailable", "workers", "group")):
+        raise PluginError(f"{source}: backend {name!r} must provide unavailable(), workers(batch) and group(job)")
+    if name in backends:
+        raise PluginError(f"{source}: a simulator backend named {name!r} is already registered")
+
+
+_BUILTINS = (JaxBackend(), NumbaBackend())
+_registry = ExtensionRegistry(ENTRY_POINT_GROUP, "backend", lambda b: b.name, _check, lambda: list(_BUILTINS))
+
+
+def register_backend(backend: SimulatorBackend, *, source: str = "register_backend") -> None:
+    """Add a backend under backend.name (refused when the name is taken or reserved)."""
+    _registry.register(backend, source=source)
+
+
+def unregister_backend(name: str) -> None:
+    """Remove a backend registered at run time (tests)."""
+    _registry.unregister(name)
+
+
+def backend_names() -> tuple[str, ...]:
+    """'auto' and every registered backend (built-ins first): the valid `backend=` values."""
+    return ("auto", *_registry.members())
+
+
+def get_backend(name: str) -> SimulatorBackend:
+    """The registered backend `name` (after `resolve_backend`)."""
+    return _registry.members()[name]
 
 
 @lru_cache(maxsize=1)
@@ -38,201 +249,19 @@ def numba_available() -> bool:
 
 
 def resolve_backend(requested: str | None) -> str:
-    """'jax' or 'numba' for a requested backend (None: $DEMOL_SIM_BACKEND, else 'auto')."""
+    """The registered backend's name for a requested one (None: $DEMOL_SIM_BACKEND, else
+    'auto' = numba when installed and jax runs on CPU, else jax). ValueError names the choices,
+    or says what a registered backend needs that is missing here."""
     source = "" if requested or not os.environ.get(ENV_BACKEND) else f" (from ${ENV_BACKEND})"
     choice = (requested or os.environ.get(ENV_BACKEND) or "auto").strip().lower()
-    if choice not in BACKENDS:
-        raise ValueError(f"unknown simulator backend {choice!r}{source}; choose one of {', '.join(BACKENDS)}")
-    if choice == "numba" and not numba_available():
-        raise ValueError('backend "numba" needs numba: pip install "demol-compiler[fast]" (or pip install numba)')
+    names = backend_names()
+    if choice not in names:
+        raise ValueError(f"unknown simulator backend {choice!r}{source}; choose one of {', '.join(names)}")
     if choice == "auto":
-        import jax
+        from ..jax64 import jax
 
         return "numba" if numba_available() and jax.default_backend() == "cpu" else "jax"
+    reason = get_backend(choice).unavailable()
+    if reason:
+        raise ValueError(reason)
     return choice
-
-
-#: Most threads one state's rows are split between, and the fewest rows each must own (both
-#: chosen, not tuned). Two threads measured 1.44-1.58x one (5 x 25, 2 cores, docs/benchmarks.md);
-#: teams of 3 and 4 are allowed on larger machines but were not timed here.
-MAX_TEAM = 4
-MIN_TEAM_ROWS = 32
-ENV_THREADS = "DEMOL_SIM_THREADS"
-
-
-def thread_cap() -> int | None:
-    """$DEMOL_SIM_THREADS as a positive int, or None when it is unset."""
-    raw = os.environ.get(ENV_THREADS, "").strip()
-    if not raw:
-        return None
-    try:
-        value = int(raw)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise ValueError(f"${ENV_THREADS} must be a positive integer, got {raw!r}")
-    return value
-
-
-def core_budget() -> int:
-    """Cores the fused kernels may keep busy in this process: $DEMOL_SIM_THREADS, else the
-    cores this process may run on."""
-    cap = thread_cap()
-    if cap is not None:
-        return cap
-    try:
-        return len(os.sched_getaffinity(0))
-    except AttributeError:  # not on Linux
-        return os.cpu_count() or 1
-
-
-def team_size(batch: int, dim: int) -> int:
-    """Threads to split each state of a batch of `batch` states (D = dim rows) between: the
-    cores left over when every state has one, within MAX_TEAM and MIN_TEAM_ROWS; 1 where the
-    barrier cannot yield (Windows). Needs numba."""
-    from .fused import CAN_YIELD
-
-    if not CAN_YIELD:
-        return 1
-    return max(1, min(MAX_TEAM, core_budget() // max(1, batch), dim // MIN_TEAM_ROWS))
-
-
-class _Cores:
-    """Process-wide count of busy kernel threads, so that concurrent simulations (e.g. the
-    checks of `demol verify`) split states only into cores nobody else is using."""
-
-    def __init__(self):
-        self._lock = threading.Lock()
-        self.busy = 0
-
-    def claim(self, wanted: int) -> int:
-        with self._lock:
-            granted = max(1, min(wanted, core_budget() - self.busy))
-            self.busy += granted
-            return granted
-
-    def release(self, n: int) -> None:
-        with self._lock:
-            self.busy -= n
-
-
-_cores = _Cores()
-
-
-def kernel_constants(model: LindbladModel) -> tuple[np.ndarray, ...]:
-    """The model's constants as the fused kernels take them: (sq, sr, w_tr, consts, diag, w):
-    sqrt(n) ladders of transmon and resonator, the transmon transition frequencies (rad/ns),
-    [g, w_r, delta, jump rates] (`jump_rates`), the dissipator diagonal (D, D) and
-    w[k] = sqrt(r + 1) for resonator level r = k % N_r below the top (else 0)."""
-    nq, nr, d = model.n_q, model.n_r, model.dim
-    r_level = np.arange(d) % nr
-    return (np.sqrt(np.arange(1, nq, dtype=np.float64)), np.sqrt(np.arange(1, nr, dtype=np.float64)),
-            np.asarray(model.transmon_transitions(), dtype=np.float64),
-            np.array([model.g, model.omega_r, model.delta, *jump_rates(model)]),
-            np.ascontiguousarray(dissipator_diagonal(model).reshape(d, d)),
-            np.where(r_level < nr - 1, np.sqrt(np.minimum(r_level, nr - 2) + 1.0), 0.0))
-
-
-class NumbaRunner:
-    """Integrates one state at a time with the fused kernels, its rows split between up to
-    `threads` threads (the calling one and a pool of helpers). An instance owns its work buffers
-    and must not be used by two threads at once: each calling thread takes its own
-    (`runner_for_this_thread`)."""
-
-    def __init__(self, model: LindbladModel, dt: float, with_error: bool, threads: int = 1):
-        from . import fused
-
-        self._fused = fused
-        self.model, self.dt, self.with_error = model, float(dt), bool(with_error)
-        self.threads = max(1, int(threads))
-        nq, nr, d = model.n_q, model.n_r, model.dim
-        self.n_st = tb.N_STAGES if with_error else tb.N_STAGES_SOLUTION
-        self.a = np.ascontiguousarray(tb.A[: self.n_st, : self.n_st])
-        self.b = np.ascontiguousarray(tb.B[: self.n_st])
-        self.e = np.ascontiguousarray((tb.B - tb.B_HAT)[: self.n_st])
-        self.sq, self.sr, self.w_tr, self.consts, self.diag, self.w = kernel_constants(model)
-        # shared by the team
-        self.ks = np.zeros((self.n_st, d, d), np.complex128)
-        self.yi2 = np.zeros((2 if self.threads > 1 else 1, d, d), np.complex128)
-        self.m = np.zeros((d, d), np.complex128)
-        # private to each thread: u, cvec, c_dn
-        self.private = [(np.zeros((d, d), np.complex128), np.zeros(nq + nr - 2, np.complex128),
-                         np.zeros((nq, d), np.complex128)) for _ in range(self.threads)]
-        self._pool = None
-        if self.threads > 1:
-            from concurrent.futures import ThreadPoolExecutor
-
-            self._pool = ThreadPoolExecutor(max_workers=self.threads - 1, thread_name_prefix="demol-team")
-
-    def stage_times(self, n0: int, steps: int) -> np.ndarray:
-        """(steps, n_st) stage times (ns) from step index n0, as in `integrate`."""
-        return tb.stage_times(n0, steps, self.dt, self.n_st)
-
-    def advance(self, rho: np.ndarray, times: np.ndarray, omega_q: np.ndarray, omega_r: np.ndarray,
-                threads: int | None = None, first_step: int = 0) -> float:
-        """Advance rho (D, D, complex128, C-contiguous) in place by times.shape[0] steps;
-        times: their stage times (`stage_times` from step index first_step), omega_q/omega_r the drives
-        there; returns the summed embedded error estimate (0 without; sampled every
-        tableau.ERROR_STRIDE-th global step and counted that many times, as `integrate`). The rows
-        are split between `threads` threads (default: as many of this runner's as there are
-        idle cores, `_cores`)."""
-        from .fused import ABORT, SYNC_SIZE
-
-        wanted = self.threads if threads is None else max(1, min(int(threads), self.threads))
-        team = _cores.claim(wanted) if threads is None else wanted
-        try:
-            ts = np.ascontiguousarray(times, dtype=np.float64)
-            oq = np.ascontiguousarray(omega_q, dtype=np.float64)
-            orr = np.ascontiguousarray(omega_r, dtype=np.float64)
-            sync = np.zeros(SYNC_SIZE, np.int64)
-            err_sq = np.zeros((team, oq.shape[0]))
-            m = self.model
-
-            def run(tid: int) -> bool:
-                u, cvec, c_dn = self.private[tid]
-                return self._fused.interval(tid, team, sync, rho, ts, self.dt, oq, orr, self.a, self.b,
-                                            self.e, self.n_st, tb.N_STAGES_SOLUTION, self.with_error,
-                                            int(first_step), tb.ERROR_STRIDE, m.n_q, m.n_r, self.sq, self.sr, self.w_tr, self.consts, self.diag,
-                                            self.ks, self.yi2, self.m, err_sq, u, cvec, c_dn, self.w)
-
-            if team == 1:
-                run(0)
-            else:
-                def member(tid: int) -> bool:
-                    try:
-                        return run(tid)
-                    except BaseException:
-                        sync[ABORT] = 1  # release the others waiting at a barrier
-                        raise
-
-                helpers = []
-                try:
-                    for tid in range(1, team):
-                        helpers.append(self._pool.submit(member, tid))
-                except BaseException:
-                    sync[ABORT] = 1
-                    for h in helpers:
-                        h.result()
-                    raise
-                finished = member(0)
-                if not (all([h.result() for h in helpers]) and finished):  # result() re-raises
-                    raise RuntimeError("the fused solver's thread team was aborted")
-        finally:
-            if threads is None:
-                _cores.release(team)
-        if not self.with_error:
-            return 0.0
-        return tb.ERROR_STRIDE * self.dt * float(np.sum(np.sqrt(err_sq.sum(axis=0))))
-
-
-_local = threading.local()
-
-
-def runner_for_this_thread(model: LindbladModel, dt: float, with_error: bool, threads: int = 1) -> NumbaRunner:
-    """This thread's runner for (model, dt, with_error, threads), reused across calls: its work
-    buffers (about 4 MB at 5 x 25) and thread pool are then not re-created for every simulation."""
-    runner = getattr(_local, "runner", None)
-    if (runner is None or runner.model is not model or runner.dt != float(dt)
-            or runner.with_error != bool(with_error) or runner.threads != max(1, int(threads))):
-        runner = _local.runner = NumbaRunner(model, dt, with_error, threads)
-    return runner

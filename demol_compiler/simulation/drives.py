@@ -32,7 +32,7 @@ class DriveKind:
         """Omega(t) (rad/ns) with `xp` (default jax.numpy, where `params` may be traced; numpy
         for the fused CPU kernels)."""
         if xp is None:
-            import jax.numpy as xp
+            from ..jax64 import jnp as xp
         if self.kind == "none":
             return xp.zeros_like(t)
         if self.kind == "packed":

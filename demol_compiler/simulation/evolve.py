@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-import jax.numpy as jnp
+from ..jax64 import jnp
 
 from .drives import split_drive
 from .integrate import make_chunk

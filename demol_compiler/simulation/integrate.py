@@ -10,8 +10,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-import jax
-import jax.numpy as jnp
+from ..jax64 import jax, jnp
 import numpy as np
 
 from . import tableau as tb

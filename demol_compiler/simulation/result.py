@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["SimulationResult"]
+__all__ = ["SimulationResult", "observables_numpy"]
 
 
 def _complex_json(a: np.ndarray) -> dict[str, Any]:
@@ -65,3 +65,19 @@ class SimulationResult:
         if include_final_rho:
             out["final_rho"] = _complex_json(np.asarray(self.final_rho))
         return out
+
+
+def observables_numpy(model, rho: np.ndarray) -> dict[str, np.ndarray]:
+    """Populations, photon distribution and number, and <a_r> of a batch of states
+    (B, N_q, N_r, N_q, N_r), in numpy."""
+    d = np.einsum("bimim->bim", rho).real
+    dist = d.sum(axis=1)
+    sub = np.einsum("bimin->bmn", rho)
+    sr = np.sqrt(np.arange(1, model.n_r))
+    alpha = np.sum(sr * np.diagonal(sub, offset=-1, axis1=1, axis2=2), axis=-1)
+    return {
+        "populations": d.sum(axis=2),
+        "photon_distribution": dist,
+        "photon_number": dist @ np.arange(model.n_r),
+        "alpha": alpha,
+    }

@@ -15,9 +15,11 @@ drives in rad/ns.
 
 from __future__ import annotations
 
-import jax.numpy as jnp
 import numpy as np
-from jax import lax
+
+from ..jax64 import jax, jnp
+
+lax = jax.lax
 
 BARRIER = lax.optimization_barrier
 

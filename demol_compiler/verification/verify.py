@@ -81,7 +81,8 @@ def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: 
     from ..simulation import build_model, default_dt, drives_from_schedule
     from ..simulation import tableau as tb
     from ..readout.run import READOUT_MAX_DT
-    from ..simulation.backends import NumbaRunner, core_budget, resolve_backend
+    from ..simulation.backends import resolve_backend
+    from ..simulation.numba_runner import NumbaRunner, core_budget
 
     if resolve_backend(backend) != "numba":
         return None

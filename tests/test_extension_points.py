@@ -1,0 +1,131 @@
+"""Extension points used from modules outside the package (tests/extensions), without editing
+the package: a schedule file format (the format registry) and a simulator backend (the backend
+registry), each registered at run time and through an installed distribution's entry point."""
+
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from demol_compiler.errors import PluginError, ScheduleFileError
+from demol_compiler.model.device import load_device
+from demol_compiler.model.formats import register_format, registered_formats, unregister_format
+from demol_compiler.schedule import load_schedule, save_schedule
+from demol_compiler.simulation import build_model, simulate
+from demol_compiler.simulation.backends import backend_names, register_backend, unregister_backend
+from extensions import dop853_backend, gzip_format
+
+HERE = Path(__file__).resolve().parent
+SCHEDULE = HERE.parent / "schedules" / "paper_q0.h5"
+
+
+@pytest.fixture
+def gzip_registered():
+    register_format(gzip_format.FORMAT)
+    yield gzip_format.FORMAT
+    unregister_format(gzip_format.FORMAT.name)
+
+
+def test_a_new_file_format_round_trips_exactly(gzip_registered, tmp_path):
+    schedule = load_schedule(SCHEDULE)
+    path = save_schedule(schedule, tmp_path / "s.jgz")
+    assert path.read_bytes()[:2] == b"\x1f\x8b"  # written by the new format
+    assert load_schedule(path).equals(schedule)
+    renamed = tmp_path / "s.bin"  # detected by its content, whatever the suffix
+    path.rename(renamed)
+    assert load_schedule(renamed).equals(schedule)
+    (tmp_path / "bad.jgz").write_bytes(b"\x1f\x8b" + b"\0" * 20)
+    with pytest.raises(ScheduleFileError, match="bad.jgz: not a gzip-compressed schedule"):
+        load_schedule(tmp_path / "bad.jgz")
+
+
+def test_format_registry_refuses_clashes(gzip_registered):
+    from dataclasses import replace
+
+    with pytest.raises(PluginError, match="named 'json-gzip' is already registered"):
+        register_format(gzip_format.FORMAT)
+    with pytest.raises(PluginError, match=r"claims \.json, which format 'json' already"):
+        register_format(replace(gzip_format.FORMAT, name="other", suffixes=(".json",)))
+    assert [f.name for f in registered_formats()][:2] == ["hdf5", "json"]
+
+
+@pytest.fixture
+def dop853_registered():
+    register_backend(dop853_backend.BACKEND)
+    yield dop853_backend.BACKEND
+    unregister_backend("dop853")
+
+
+def test_a_new_simulator_backend_runs_through_simulate(dop853_registered):
+    """The same model, drives and grid through the new backend (adaptive DOP853) and the built-in
+    jax one (fixed-step Verner 7(6)): equal final states and observables to 1e-7."""
+    assert "dop853" in backend_names()
+    model = build_model(load_device("paper"), levels=(3, 4))
+    drives = {"transmon": np.array([[0.0, 1.0, 1.2, 0.2, 0.6, 0.05, 2 * np.pi * 7.87, 0.0, 0.0]])}  # start, duration,
+    # amplitude (rad/ns), t0, t1, t_rise (ns), omega (rad/ns), phase, drag: a resonant g-e tone
+    kw = dict(t_stop=0.8, observe_every=0.2, error_estimate=False, progress=False)
+    ours = simulate(model, drives, ["g", "e"], backend="dop853", **kw)
+    ref = simulate(model, drives, ["g", "e"], backend="jax", **kw)
+    assert ours.backend == "dop853" and dop853_registered.calls == 1
+    assert np.max(np.abs(ours.final_rho - ref.final_rho)) < 1e-7
+    assert np.max(np.abs(ours.populations - ref.populations)) < 1e-7
+    assert ours.populations[0, -1, 1] > 1e-3  # the drive did something
+
+
+def test_backend_registry_refuses_bad_entries(dop853_registered):
+    with pytest.raises(PluginError, match="'dop853' is already registered"):
+        register_backend(dop853_backend.BACKEND)
+    with pytest.raises(PluginError, match="other than 'auto'"):
+        register_backend(type("Auto", (dop853_backend.Dop853Backend,), {"name": "auto"})())
+
+
+def _site_with(tmp_path, module: str, group: str, entry: str) -> Path:
+    """A fake installed distribution 'ext-<module>' whose entry point `entry` is in `group`."""
+    site = tmp_path / "site"
+    site.mkdir(exist_ok=True)
+    shutil.copy(HERE / "extensions" / f"{module}.py", site / f"{module}.py")
+    info = site / f"ext_{module}-1.0.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: ext-{module}\nVersion: 1.0\n")
+    (info / "entry_points.txt").write_text(f"[{group}]\n{entry}\n")
+    return site
+
+
+def _demol(*args, site):
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(site), os.environ.get("PYTHONPATH", "")]))
+    return subprocess.run([sys.executable, "-m", "demol_compiler.cli", *map(str, args)], capture_output=True,
+                          text=True, env=env)
+
+
+def test_installed_format_and_backend_are_found_through_entry_points(tmp_path):
+    site = _site_with(tmp_path, "gzip_format", "demol_compiler.formats", "jgz = gzip_format:FORMAT")
+    _site_with(tmp_path, "dop853_backend", "demol_compiler.backends", "dop853 = dop853_backend:BACKEND")
+    out = tmp_path / "s.jgz"
+    r = _demol("compile", "paper", "--qubit", "q0", "--out", out, site=site)
+    assert r.returncode == 0, r.stderr
+    assert out.read_bytes()[:2] == b"\x1f\x8b"
+    shown = _demol("show", out, site=site)
+    assert shown.returncode == 0 and "readout_reset" in shown.stdout
+    result = tmp_path / "sim.json"
+    r = _demol("simulate", out, "--backend", "dop853", "--levels", "3,4", "--t-stop", "0.2", "--observe-every", "0.1",
+               "--quiet", "--out", result, site=site)
+    assert r.returncode == 0, r.stderr
+    assert '"backend": "dop853"' in result.read_text()
+
+
+def test_a_broken_format_plugin_is_named(tmp_path):
+    site = tmp_path / "site"
+    site.mkdir()
+    (site / "broken_format.py").write_text("raise ImportError('no zstd here')\n")
+    info = site / "broken_format-0.2.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: broken-format\nVersion: 0.2\n")
+    (info / "entry_points.txt").write_text("[demol_compiler.formats]\nzst = broken_format:FORMAT\n")
+    r = _demol("compile", "paper", "--qubit", "q0", "--out", tmp_path / "s.h5", site=site)
+    assert r.returncode == 2 and "Traceback" not in r.stderr
+    assert "format plugin 'zst' (broken-format 0.2): cannot import broken_format:FORMAT: ImportError: no zstd here" in r.stderr
+    assert not (tmp_path / "s.h5").exists()
