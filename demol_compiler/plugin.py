@@ -9,7 +9,8 @@ demol-compiler and may change between versions. Importing this module does not i
 """
 
 from .errors import DemolError, DemolWarning, LegalisationError, PipelineError, PluginError
-from .model.schedule import FlatTopErf, PulseEvent, StageBlock
+from .model.envelopes import EnvelopeShape, FlatTopErf, register_envelope
+from .model.schedule import PulseEvent, StageBlock
 from .physics.spectrum import Transitions
 from .pipeline.context import CompileContext
 from .pipeline.hookspecs import BUILTIN_PRIORITY, ENTRY_POINT_GROUP, PassRegistration, hookimpl
@@ -26,6 +27,8 @@ __all__ = [
     "StageBlock",
     "PulseEvent",
     "FlatTopErf",
+    "EnvelopeShape",
+    "register_envelope",
     "flat_top_tone",
     "EDGE_RISES",
     "tau_r_window",

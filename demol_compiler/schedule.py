@@ -10,12 +10,12 @@ The file format is specified in docs/schedule-format.md.
 """
 
 from .errors import ScheduleFileError
+from .model.envelopes import EnvelopeShape, FlatTopErf, register_envelope
 from .model.formats import ScheduleFormat, register_format, registered_formats
 from .model.schedule import (
     RECONSTRUCTION_RULES,
     SCHEMA_VERSION,
     Envelope,
-    FlatTopErf,
     PassRecord,
     Provenance,
     PulseEvent,
@@ -52,6 +52,8 @@ __all__ = [
     "PulseEvent",
     "FlatTopErf",
     "Envelope",
+    "EnvelopeShape",
+    "register_envelope",
     "Provenance",
     "PassRecord",
 ]

@@ -35,7 +35,7 @@ def summarise(schedule: SampledSchedule) -> str:
             e = pulse.envelope
             out.append(
                 f"      {pulse.label:<6} {pulse.line:<8} {pulse.frequency:.6f} GHz  amp {e.amplitude:.5g} rad/ns  "
-                f"flat {e.t0:.1f}-{e.t1:.1f} ns  rise {e.t_rise:g} ns  phase {pulse.phase:+.3f}  drag {pulse.drag:g} ns"
+                f"{e.describe()}  phase {pulse.phase:+.3f}  drag {pulse.drag:g} ns"
             )
     out += ["", f"provenance  demol-compiler {p.package_version}  created {p.created}", f"  device hash {p.device_spec_hash}"]
     if p.calibration:

@@ -129,3 +129,89 @@ def test_a_broken_format_plugin_is_named(tmp_path):
     assert r.returncode == 2 and "Traceback" not in r.stderr
     assert "format plugin 'zst' (broken-format 0.2): cannot import broken_format:FORMAT: ImportError: no zstd here" in r.stderr
     assert not (tmp_path / "s.h5").exists()
+
+
+@pytest.fixture
+def raised_cosine():
+    """The envelope kind of tests/extensions/cosine_envelope.py, registered for one test."""
+    import importlib
+
+    from demol_compiler.plugin import register_envelope
+    from demol_compiler.model.envelopes import unregister_envelope
+
+    module = importlib.import_module("extensions.cosine_envelope")  # registers on first import
+    register_envelope(module.RaisedCosine)  # idempotent: the same class
+    yield module.RaisedCosine
+    unregister_envelope("raised_cosine")
+
+
+def _cosine_stage(cls):
+    """A plugin stage 'probe' after qubit_reset: a raised-cosine pi pulse on g-e (40 ns)."""
+    import types
+
+    from demol_compiler.plugin import PassRegistration, PulseEvent, StageBlock, hookimpl
+
+    def build(ctx):
+        length = 40.0
+        tone = PulseEvent(line=ctx.line_name("transmon"), label="probe", frequency=ctx.transitions.ge,
+                          envelope=cls(amplitude=2 * np.pi / length, start=5.0, length=length))
+        return StageBlock(name="probe", duration=50.0, pulses=(tone,))
+
+    module = types.ModuleType("probe")
+    module.demol_register_passes = hookimpl(lambda: [PassRegistration(name="probe", kind="stage", build=build,
+                                                                      after="qubit_reset")])
+    return module
+
+
+def test_a_new_envelope_kind_compiles_samples_round_trips_and_drives_the_qubit(raised_cosine, tmp_path):
+    import jsonschema
+
+    from demol_compiler.model.instruction import DemolitionMeasure
+    from demol_compiler.pipeline.compiler import compile_schedule
+    from demol_compiler.schedule import document_json_schema, schedule_to_document
+    from demol_compiler.summary import summarise
+    from demol_compiler.verification.verify import simulate_schedule
+
+    s = compile_schedule(load_device("paper"), DemolitionMeasure(qubit="q0"), created="2026-01-01T00:00:00Z",
+                         extra_plugins={"probe": _cosine_stage(raised_cosine)})
+    block = s.timed.blocks[-1]
+    envelope = block.pulses[0].envelope
+    assert block.name == "probe" and isinstance(envelope, raised_cosine)
+    assert "raised cosine 5.0+40.0 ns" in summarise(s)
+    # the played samples follow the envelope: |I + iQ| x full scale = E(tau) to the DAC step
+    line = s.line_for("transmon")
+    t = line.t0 + np.arange(line.n_samples) / line.sample_rate
+    inside = (t >= block.start) & (t < block.stop)
+    played = np.abs(line.i[inside] + 1j * line.q[inside]) * line.scale
+    expected = envelope.value_at(t[inside] - block.start)
+    step = line.scale / (2 ** (line.dac_bits - 1) - 1) if line.dac_bits else 0.0
+    assert np.max(np.abs(played - expected)) <= 2 * step + 1e-12 and expected.max() > 0.1
+    # exact file round trips, and the JSON Schema knows the kind
+    for suffix in (".json", ".h5"):
+        assert load_schedule(save_schedule(s, tmp_path / f"s{suffix}")).equals(s)
+    jsonschema.validate(schedule_to_document(s), document_json_schema())
+    # physics: the played pi pulse takes g to e (lab frame, 3 x 6 levels, the block alone)
+    run = simulate_schedule(s, ["g"], levels=(3, 6), t_start=block.start, t_stop=block.stop, observe_every=None,
+                            progress=False)
+    assert run.populations[0, -1, 1] > 0.95, run.populations[0, -1]
+
+
+def test_envelope_registry_refuses_bad_kinds(raised_cosine):
+    from typing import ClassVar, Literal
+
+    from demol_compiler.plugin import EnvelopeShape, FlatTopErf, register_envelope
+
+    class Impostor(EnvelopeShape):
+        PARAMETERS: ClassVar[tuple[str, ...]] = ("amplitude",)
+        kind: Literal["flat_top_erf"] = "flat_top_erf"
+
+    with pytest.raises(PluginError, match="kind 'flat_top_erf' is already FlatTopErf"):
+        register_envelope(Impostor)
+
+    class TooMany(EnvelopeShape):
+        PARAMETERS: ClassVar[tuple[str, ...]] = ("amplitude", "a", "b", "c", "d")
+        kind: Literal["too_many"] = "too_many"
+
+    with pytest.raises(PluginError, match="must name 1 to 4 fields, amplitude first"):
+        register_envelope(TooMany)
+    assert register_envelope(FlatTopErf) is FlatTopErf  # the same class again is no clash

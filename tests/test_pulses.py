@@ -10,7 +10,7 @@ from demol_compiler.errors import LegalisationError
 from demol_compiler.model.device import LineSpec, MixerSpec
 from demol_compiler.model.instruction import DemolitionMeasure
 from demol_compiler.model.schedule import FlatTopErf, PulseEvent, StageBlock, TimedSchedule
-from demol_compiler.pulses.envelopes import flat_top_erf, flat_top_erf_derivative
+from demol_compiler.model.envelopes import flat_top_erf, flat_top_erf_derivative
 from demol_compiler.pulses.reconstruction import evaluate_drive, reconstruct_line
 from demol_compiler.pulses.sampling import apply_mixer, common_duration, precorrect_mixer, quantise, sample_line
 from demol_compiler.pulses.tones import drive_from_packed, pack_pulses, pulses_for_line

@@ -45,6 +45,9 @@ class StageParametrization:
     def __init__(self, initial: tuple[PulseEvent, ...], duration: float, qubit: QubitSpec,
                  bounds: dict[str, ToneBounds] | None = None):
         self.initial = tuple(initial)
+        other = [p.label for p in self.initial if not isinstance(p.envelope, FlatTopErf)]
+        if other:
+            raise ValueError(f"calibration parametrises flat-top erf tones only; not: {', '.join(other)}")
         self.duration = float(duration)
         self.qubit = qubit
         self.bounds = []

@@ -9,13 +9,14 @@ Tone: Omega(t) = E(tau) cos(w tau + phi) + drag * E'(tau) sin(w tau + phi), w = 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Annotated, Literal, Union
+from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import Field
+from pydantic import BeforeValidator, Field, SerializeAsAny
 
 from .base import FrozenModel
 from .device import DeviceSpec, MixerSpec
+from .envelopes import EnvelopeShape, FlatTopErf, parse_envelope
 from .instruction import DemolitionMeasure
 
 __all__ = [
@@ -52,18 +53,8 @@ RECONSTRUCTION_RULES = {
 }
 
 
-class FlatTopErf(FrozenModel):
-    """Eq. (4) envelope: amplitude lambda (rad/ns), flat-top start t0 and stop t1 (ns,
-    block-local), rise time t_rise (ns)."""
-
-    kind: Literal["flat_top_erf"] = "flat_top_erf"
-    amplitude: float
-    t0: float
-    t1: float
-    t_rise: float = Field(gt=0.0)
-
-
-Envelope = Annotated[Union[FlatTopErf], Field(discriminator="kind")]
+#: A tone's envelope: any registered kind (`envelopes.register_envelope`), chosen by its `kind`.
+Envelope = Annotated[SerializeAsAny[EnvelopeShape], BeforeValidator(parse_envelope)]
 
 
 class PulseEvent(FrozenModel):

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from typing import Any
 
+from .envelopes import envelope_kinds
 from .schedule import RECONSTRUCTION_RULES, SCHEMA_VERSION
 from .schedule_document import FORMAT_NAME, DocumentMeta
 
@@ -30,6 +31,15 @@ def document_json_schema() -> dict[str, Any]:
     line["properties"]["q"] = {**_number_list(), "description": "quadrature samples, float64, length n_samples"}
     line["required"] = sorted(set(line.get("required", [])) | {"i", "q"})
     defs["Line"] = line
+    defs.pop("EnvelopeShape", None)  # the field validates through the registry: one schema per kind
+    kinds = envelope_kinds()
+    for cls in kinds.values():
+        defs[cls.__name__] = cls.model_json_schema(mode="validation", ref_template="#/$defs/{model}")
+    defs["PulseEvent"]["properties"]["envelope"] = {
+        "discriminator": {"mapping": {k: f"#/$defs/{c.__name__}" for k, c in kinds.items()}, "propertyName": "kind"},
+        "oneOf": [{"$ref": f"#/$defs/{c.__name__}"} for c in kinds.values()],
+        "title": "Envelope",
+    }
     recon = defs.pop("_ReconstructionDoc")
     recon["title"] = "Reconstruction"
     recon["properties"]["rule"] = {"enum": list(RECONSTRUCTION_RULES), "description": "reconstruction rule name"}

@@ -249,7 +249,7 @@ def resonator_frame_drive(tau, packed, w_r: float, xp=np):
 def shelve_time(pulses) -> float | None:
     """Middle (ns) of the `shelve_ef` pulse, where the estimate moves e to f (None: none)."""
     shelve = [p for p in pulses if p.label == "shelve_ef"]
-    return 0.5 * (shelve[0].envelope.t0 + shelve[0].envelope.t1) if shelve else None
+    return 0.5 * sum(shelve[0].envelope.support()) if shelve else None
 
 
 def _tones(device, qubit: str, pulses, duration: float, dt: float):

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..pulses.reconstruction import PiecewiseDrive, evaluate_drive, reconstruct_line
-from ..pulses.tones import PACKED_FIELDS, drive_from_packed
+from ..pulses.tones import KIND_COLUMN, PACKED_FIELDS, drive_from_packed
 
 __all__ = ["DriveKind", "split_drive", "drives_from_schedule", "max_drive_frequency"]
 
@@ -51,8 +51,9 @@ def split_drive(drive: Any) -> tuple[DriveKind, Any]:
     if shape is None:
         drive = np.asarray(drive, dtype=np.float64)
         shape = drive.shape
-    if len(shape) not in (2, 3) or shape[-1] != len(PACKED_FIELDS):
-        raise ValueError(f"a packed drive must have shape (n, {len(PACKED_FIELDS)}) or (B, n, {len(PACKED_FIELDS)}), got {tuple(shape)}")
+    if len(shape) not in (2, 3) or shape[-1] not in (len(PACKED_FIELDS), KIND_COLUMN + 1):
+        raise ValueError(f"a packed drive must have shape (n, {len(PACKED_FIELDS)}) or (B, n, {len(PACKED_FIELDS)}) "
+                         f"(or {KIND_COLUMN + 1} columns with the envelope kind), got {tuple(shape)}")
     if shape[-2] == 0:
         return DriveKind("none"), None
     return DriveKind("packed"), drive

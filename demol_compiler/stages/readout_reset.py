@@ -30,7 +30,6 @@ from ..model.schedule import StageBlock
 from ..errors import PipelineError
 from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
 from .common import flat_top_tone, tau_r_window
-from ..pulses.envelopes import flat_top_erf
 
 OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g", "shelve", "shelve_duration", "min_snr",
            "conditional_drive", "conditional_frequency", "optimise", "reset_weight")
@@ -126,7 +125,7 @@ def design(qubit, transitions, *, window: float, photons: float, t_rise: float, 
     def response(pulse, s: str) -> complex:
         """beta_s(T) in the frame of f_drive for a tone at pulse.frequency (its offset from
         f_drive is a slow phase on the envelope)."""
-        env = flat_top_erf(t, pulse.envelope.amplitude, pulse.envelope.t0, pulse.envelope.t1, pulse.envelope.t_rise)
+        env = pulse.envelope.value_at(t)
         offset = TWO_PI * (pulse.frequency - f_drive)
         return _cavity_response(env * np.exp(-1j * offset * t), dt, detunings[s], damping)
 

@@ -4,9 +4,10 @@ check, mixer pre-correction, DAC quantisation, padding to granularity and minimu
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..errors import LegalisationError
 from ..pipeline.hookspecs import PassRegistration, hookimpl
-from ..pulses.envelopes import flat_top_erf
 from ..pulses.sampling import common_duration, sample_line
 
 #: Largest envelope value at a block edge, relative to the amplitude, before the erf tail
@@ -18,11 +19,13 @@ def check_block_edges(schedule) -> None:
     for block in schedule.blocks:
         for p in block.pulses:
             e = p.envelope
-            edges = flat_top_erf(0.0, 1.0, e.t0, e.t1, e.t_rise), flat_top_erf(block.duration, 1.0, e.t0, e.t1, e.t_rise)
-            if max(abs(v) for v in edges) > EDGE_TOLERANCE:
+            edges = np.abs(e.value_at(np.array([0.0, block.duration]))) / max(abs(e.amplitude), 1e-300)
+            if edges.max() > EDGE_TOLERANCE:
+                start, stop = e.support()
                 raise LegalisationError(
-                    f"stage {block.name}: tone '{p.label}' is cut at its block edge "
-                    f"({max(edges):.2g} of its amplitude); keep its flat top >= 3 t_rise inside the block"
+                    f"stage {block.name}: tone '{p.label}' is cut at its block edge ({edges.max():.2g} of its "
+                    f"amplitude); its envelope spans {start:.4g}-{stop:.4g} ns of a {block.duration:.4g} ns block "
+                    f"(a flat top must stay >= 3 t_rise inside it)"
                 )
 
 

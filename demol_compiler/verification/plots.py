@@ -14,7 +14,6 @@ import numpy as np  # noqa: E402
 
 from ..model.schedule import SampledSchedule  # noqa: E402
 from ..physics.spectrum import Transitions  # noqa: E402
-from ..pulses.envelopes import flat_top_erf, flat_top_erf_derivative  # noqa: E402
 from ..pulses.reconstruction import evaluate_drive, reconstruct_line  # noqa: E402
 
 __all__ = [
@@ -58,10 +57,10 @@ def plot_envelopes(schedule: SampledSchedule, path: Path) -> Path:
         for k, p in enumerate([p for p in block.pulses if p.line == name]):
             e = p.envelope
             colour = f"C{k}"
-            ax.plot(block.start + tau, flat_top_erf(tau, e.amplitude, e.t0, e.t1, e.t_rise), "--", color=colour,
+            ax.plot(block.start + tau, e.value_at(tau), "--", color=colour,
                     label=f"{p.label} E ({p.frequency:.4f} GHz)")
             if p.drag:
-                ax.plot(block.start + tau, p.drag * flat_top_erf_derivative(tau, e.amplitude, e.t0, e.t1, e.t_rise),
+                ax.plot(block.start + tau, p.drag * e.derivative_at(tau),
                         "-", color=colour, lw=0.8, label=f"{p.label} DRAG")
         ax.set_title(f"{block.name} - {name} ({line.target})", fontsize=9)
         ax.set_xlabel("t (ns)")
