@@ -215,3 +215,26 @@ def test_envelope_registry_refuses_bad_kinds(raised_cosine):
     with pytest.raises(PluginError, match="must name 1 to 4 fields, amplitude first"):
         register_envelope(TooMany)
     assert register_envelope(FlatTopErf) is FlatTopErf  # the same class again is no clash
+
+
+@pytest.mark.parametrize("plugin, rc, expected", [
+    ("zz_probe_plugin", 0, None),
+    ("odd_kind_plugin", 2, "plugin 'probe_ext' (ext-odd_kind_plugin 1.0): pass 'probe' has kind 'transform'"),
+    ("loop_plugin", 2, "passes that never run, their anchors form a cycle: 'loop_a' of plugin 'probe_ext' "
+                       "(ext-loop_plugin 1.0) after 'loop_b'"),
+])
+def test_installed_stage_plugins_behave_as_documented(tmp_path, plugin, rc, expected):
+    """From outside the repo, through `demol compile`: a pass after gap2 whose name sorts after
+    qubit_reset runs directly after gap2; an unknown kind and a cycle are refused with exit 2, one
+    error naming the plugin (distribution and version), no traceback and no output file."""
+    site = _site_with(tmp_path, plugin, "demol_compiler.plugins", f"probe_ext = {plugin}")
+    out = tmp_path / "s.h5"
+    r = _demol("compile", "paper", "--qubit", "q0", "--out", out, site=site)
+    assert r.returncode == rc, r.stderr
+    assert "Traceback" not in r.stderr
+    if expected is None:
+        names = [b.name for b in load_schedule(out).timed.blocks]
+        assert names == ["readout_reset", "gap1", "leakage_removal", "gap2", "zz_probe", "qubit_reset"]
+    else:
+        assert expected in r.stderr and r.stderr.count("demol: error:") == 1
+        assert not out.exists()

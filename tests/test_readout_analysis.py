@@ -9,7 +9,8 @@ from scipy.integrate import solve_ivp
 from scipy.special import erfc
 
 from demol_compiler.readout.analysis import analyse, best_threshold
-from demol_compiler.readout.sse import Measurement, SSEIntegrator, TimeGrid, trajectory_keys
+from demol_compiler.readout.sse import SSEIntegrator
+from demol_compiler.readout.sse_problem import Measurement, TimeGrid, trajectory_keys
 from test_readout_helpers import TWO_PI, basis_state, small_model
 
 CHI, KAPPA, EPS, T, TAU = 1.0, 1.0, 1.4, 12.0, 0.5

@@ -8,7 +8,8 @@ import pytest
 
 from demol_compiler.readout.estimate import Branch, pointer_moments, snr_estimate
 from demol_compiler.readout.analysis import analyse
-from demol_compiler.readout.sse import Measurement, SSEIntegrator, TimeGrid, trajectory_keys
+from demol_compiler.readout.sse import SSEIntegrator
+from demol_compiler.readout.sse_problem import Measurement, TimeGrid, trajectory_keys
 from test_readout_helpers import TWO_PI, basis_state, small_model
 
 KAPPA, CHI = 1.0, 0.6

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from demol_compiler.readout.sse import Measurement, SSEIntegrator, TimeGrid, trajectory_keys
+from demol_compiler.readout.sse import SSEIntegrator
+from demol_compiler.readout.sse_problem import Measurement, TimeGrid, trajectory_keys
 from test_readout_helpers import TWO_PI, basis_state, qutip_ops, small_model
 
 def coherent_superposition(m, alpha=1.2):

@@ -8,7 +8,8 @@ import functools
 import numpy as np
 import pytest
 
-from demol_compiler.readout.sse import Measurement, SSEIntegrator, TimeGrid, trajectory_keys
+from demol_compiler.readout.sse import SSEIntegrator
+from demol_compiler.readout.sse_problem import Measurement, TimeGrid, trajectory_keys
 from test_readout_helpers import TWO_PI, basis_state, qutip_ops, small_model, to_lab
 
 EPS_R, EPS_Q = 0.6, 0.2

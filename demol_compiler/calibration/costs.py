@@ -9,8 +9,9 @@ the same gradient to round-off."""
 
 from __future__ import annotations
 
-from ..jax64 import jax, jnp
 import numpy as np
+
+from ..jax64 import jax, jnp
 
 from .parametrize import StageParametrization
 

@@ -1,7 +1,9 @@
 """Dressed spectrum by exact diagonalisation of the drift Hamiltonian (no RWA).
 
 H_drift = w_q a_q^dag a_q + (delta/2) a_q^dag^2 a_q^2 + w_r a_r^dag a_r
-          + g (a_q + a_q^dag)(a_r + a_r^dag)        (rad/ns, hbar = 1)
+          + g (a_q + a_q^dag)(a_r + a_r^dag)        (rad/ns, hbar = 1),
+built by the simulator's operator module (`simulation.operators`, numpy only), so the spectrum
+and the dynamics share one model.
 Basis: flattened index n_q * N_r + n_r. Dressed states are labelled by the bare state
 |n_q, n_r> they overlap most (a one-to-one assignment). Reported frequencies are in GHz.
 """
@@ -15,10 +17,10 @@ from scipy.optimize import linear_sum_assignment
 
 from ..conventions import TWO_PI
 from ..model.device import DeviceSpec
+from ..simulation.operators import build_model, drive_operators, lab_hamiltonian_parts
 
 __all__ = [
     "drift_hamiltonian",
-    "drive_operators",
     "DressedSpectrum",
     "dressed_spectrum",
     "Transitions",
@@ -29,26 +31,10 @@ __all__ = [
 _LEVEL_NAMES = "gefhijklmn"
 
 
-def _lowering(n: int) -> np.ndarray:
-    return np.diag(np.sqrt(np.arange(1, n, dtype=np.float64)), 1)
-
-
 def drift_hamiltonian(device: DeviceSpec, qubit: str, levels: tuple[int, int] | None = None) -> np.ndarray:
-    """Dense real symmetric H_drift (rad/ns) of `qubit` at truncation (N_q, N_r)."""
-    q = device.qubit(qubit)
-    nq, nr = levels or (q.transmon.levels, q.resonator.levels)
-    aq, ar = _lowering(nq), _lowering(nr)
-    nq_op = aq.T @ aq
-    hq = q.transmon.omega * nq_op + 0.5 * q.transmon.delta * (aq.T @ aq.T @ aq @ aq)
-    hr = q.resonator.omega * (ar.T @ ar)
-    xq, xr = aq + aq.T, ar + ar.T
-    return np.kron(hq, np.eye(nr)) + np.kron(np.eye(nq), hr) + q.g * np.kron(xq, xr)
-
-
-def drive_operators(nq: int, nr: int) -> tuple[np.ndarray, np.ndarray]:
-    """(a_q + a_q^dag) and (a_r + a_r^dag) in the flattened basis."""
-    aq, ar = _lowering(nq), _lowering(nr)
-    return np.kron(aq + aq.T, np.eye(nr)), np.kron(np.eye(nq), ar + ar.T)
+    """Dense real symmetric H_drift (rad/ns) of `qubit` at truncation (N_q, N_r): the simulator's
+    own (`simulation.operators.lab_hamiltonian_parts`)."""
+    return lab_hamiltonian_parts(build_model(device, qubit, levels))[0]
 
 
 @dataclass(frozen=True)

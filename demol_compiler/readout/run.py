@@ -9,7 +9,10 @@ import numpy as np
 
 from .analysis import ReadoutStatistics, analyse
 
-__all__ = ["ReadoutResult", "run_readout", "initial_state"]
+__all__ = ["ReadoutResult", "run_readout"]
+
+
+_FIGURES = ("snr", "fidelity", "assignment_fidelity", "threshold", "p_e_given_g", "p_g_given_e")
 
 
 @dataclass(frozen=True, eq=False)
@@ -19,12 +22,6 @@ class ReadoutResult:
     record-bin end times (ns, schedule time); mean_signal_* the trajectory mean of the
     noise-free record sqrt(eta kappa_r) <a_r> per bin (heterodyne, complex; I + iQ)."""
 
-    snr: float
-    fidelity: float
-    assignment_fidelity: float
-    threshold: float
-    p_e_given_g: float
-    p_g_given_e: float
     shots: int
     shots_per_state: int
     eta: float
@@ -44,6 +41,13 @@ class ReadoutResult:
     stats: ReadoutStatistics = field(repr=False)
     mean_signal_g: np.ndarray = field(repr=False)
     mean_signal_e: np.ndarray = field(repr=False)
+
+    def __getattr__(self, name: str):
+        """The scalar figures (snr, fidelity, assignment_fidelity, threshold, p_e_given_g,
+        p_g_given_e) are the analysis's (`stats`)."""
+        if name in _FIGURES:
+            return getattr(self.stats, name)
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def to_dict(self) -> dict:
         """JSON-able summary (plain floats, ints, strings and lists)."""
@@ -78,43 +82,12 @@ class ReadoutResult:
         }
 
 
-def initial_state(model, label: str, kind: str = "bare", t0: float = 0.0) -> np.ndarray:
-    """|g,0> or |e,0> as an (N_q, N_r) array in the interaction picture at t0. kind="bare":
-    the bare Fock state; kind="dressed": the eigenvector of H_drift (Eqs. 1, no drive)
-    with the largest overlap with it."""
-    from ..simulation.operators import bare_energies, lab_hamiltonian_parts
-
-    nq_level = {"g": 0, "e": 1}[label]
-    psi = np.zeros((model.n_q, model.n_r), dtype=np.complex128)
-    psi[nq_level, 0] = 1.0
-    if kind == "bare":
-        return psi
-    if kind != "dressed":
-        raise ValueError(f"initial must be 'bare' or 'dressed', got {kind!r}")
-    h_drift, _, _ = lab_hamiltonian_parts(model)
-    _, vecs = np.linalg.eigh(h_drift)
-    k = int(np.argmax(np.abs(vecs[nq_level * model.n_r, :])))
-    v = vecs[:, k] * np.sign(vecs[nq_level * model.n_r, k])
-    v = v * np.exp(1j * bare_energies(model) * t0)  # psi_I = e^{i H0 t0} psi_lab
-    return v.reshape(model.n_q, model.n_r)
-
-
 def _stage_window(schedule, stage: str) -> tuple[float, float]:
     for block in schedule.timed.blocks:
         if block.name == stage:
             return float(block.start), float(block.duration)
     names = ", ".join(b.name for b in schedule.timed.blocks)
     raise KeyError(f"schedule has no block {stage!r} (blocks: {names})")
-
-
-def _line_drive(schedule, target: str):
-    from ..pulses.reconstruction import reconstruct_line
-
-    try:
-        line = schedule.line_for(target)
-    except KeyError:
-        return None
-    return reconstruct_line(line, schedule.reconstruction)
 
 
 #: Largest SME step (ns) of `run_readout` by default.
@@ -150,8 +123,11 @@ def run_readout(
     from ..jax64 import jax
     from tqdm.auto import tqdm
 
+    from ..simulation.drives import drives_from_schedule
+    from ..simulation.initial import initial_ket
     from ..simulation.operators import build_model
-    from .sse import Measurement, SSEIntegrator, TimeGrid, trajectory_keys
+    from .sse import SSEIntegrator
+    from .sse_problem import Measurement, TimeGrid, trajectory_keys
 
     wall0 = time.perf_counter()
     if shots < 8:
@@ -161,14 +137,15 @@ def run_readout(
     t0, duration = _stage_window(schedule, stage)
     grid = TimeGrid.for_window(t0, duration, record_dt, max_dt)
     measurement = Measurement(eta=eta, scheme=scheme, phase=phase)
+    drives = drives_from_schedule(schedule)
     integ = SSEIntegrator(
         model,
         grid,
         measurement,
-        drive_q=_line_drive(schedule, "transmon"),
-        drive_r=_line_drive(schedule, "resonator"),
+        drive_q=drives["transmon"],
+        drive_r=drives["resonator"],
     )
-    psi = {s: initial_state(model, s, initial, t0) for s in ("g", "e")}
+    psi = {s: initial_ket(model, s, initial, t0) for s in ("g", "e")}
     jobs = [(s, i) for s in ("g", "e") for i in range(per_state)]
     batch_size = max(1, min(batch_size, len(jobs)))
     batches = [jobs[k : k + batch_size] for k in range(0, len(jobs), batch_size)]
@@ -205,12 +182,6 @@ def run_readout(
     stats = analyse(out["g"]["rec"], out["e"]["rec"], out["g"]["sig"], out["e"]["sig"], weights=weights)
     tau = grid.record_dt
     return ReadoutResult(
-        snr=stats.snr,
-        fidelity=stats.fidelity,
-        assignment_fidelity=stats.assignment_fidelity,
-        threshold=stats.threshold,
-        p_e_given_g=stats.p_e_given_g,
-        p_g_given_e=stats.p_g_given_e,
         shots=2 * per_state,
         shots_per_state=per_state,
         eta=float(eta),

@@ -1,4 +1,6 @@
-"""Pure-state unravelling of the readout SME (Appendix A), batched over trajectories.
+"""Pure-state unravelling of the readout SME (Appendix A), batched over trajectories: the
+integrator (jax; the fused CPU kernel is `sse_fused`). The problem it solves (measurement,
+time grid, records, PRNG keys) is `sse_problem`.
 
 Physics: the lab-frame model of `demol_compiler.simulation.operators` (Eqs. 1-3, no RWA),
 written in the interaction picture of the bare H0 like the Lindblad solver:
@@ -45,142 +47,17 @@ drift <a_r> h is the trapezoid of its values at the start of the step and after 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from ..jax64 import jax, jnp
+
 import numpy as np
 
+from ..jax64 import jax, jnp
+from ..simulation.drives import drive_values
 from ..simulation.operators import LindbladModel
 
-jax.config.update("jax_enable_x64", True)
+from .sse_ops import axpy, c_mul, lower_op, raise_op, scaled, shift_down, shift_up, x_act
+from .sse_problem import THRESHOLD_STREAM, Measurement, TimeGrid, Trajectories
 
-__all__ = ["Measurement", "TimeGrid", "Trajectories", "SSEIntegrator", "drive_samples", "trajectory_keys"]
-
-SCHEMES = ("heterodyne", "homodyne")
-_THRESHOLD_STREAM = 2**31 - 1  # fold_in index of the initial jump threshold (bins use 0..n_bins-1)
-
-
-@dataclass(frozen=True)
-class Measurement:
-    """Monitored channel: efficiency `eta` in [0, 1], `scheme` heterodyne or homodyne,
-    homodyne measurement `phase` phi (rad) of the recorded quadrature a e^{-i phi} + h.c."""
-
-    eta: float = 1.0
-    scheme: str = "heterodyne"
-    phase: float = 0.0
-
-    def __post_init__(self):
-        if self.scheme not in SCHEMES:
-            raise ValueError(f"scheme must be one of {SCHEMES}, got {self.scheme!r}")
-        if not 0.0 <= self.eta <= 1.0:
-            raise ValueError(f"eta must lie in [0, 1], got {self.eta}")
-
-
-@dataclass(frozen=True)
-class TimeGrid:
-    """Integration grid: start t0 (ns), step dt (ns), n_sub steps per record bin, n_bins
-    record bins. Record bin k covers [t0 + k n_sub dt, t0 + (k + 1) n_sub dt)."""
-
-    t0: float
-    dt: float
-    n_sub: int
-    n_bins: int
-
-    @classmethod
-    def for_window(cls, t0: float, duration: float, record_dt: float = 1.0, max_dt: float = 1.0 / 256):
-        n_bins = max(1, int(round(duration / record_dt)))
-        bin_len = duration / n_bins
-        n_sub = max(1, int(np.ceil(bin_len / max_dt - 1e-9)))
-        return cls(float(t0), bin_len / n_sub, n_sub, n_bins)
-
-    @property
-    def record_dt(self) -> float:
-        return self.dt * self.n_sub
-
-    @property
-    def n_steps(self) -> int:
-        return self.n_sub * self.n_bins
-
-    @property
-    def duration(self) -> float:
-        return self.n_steps * self.dt
-
-    def bin_edges(self) -> np.ndarray:
-        return self.t0 + np.arange(self.n_bins + 1) * self.record_dt
-
-
-@dataclass(frozen=True, eq=False)
-class Trajectories:
-    """Output of a batch. records[b, k]: integral of the demodulated record over bin k
-    (complex, I + iQ; homodyne: real part only); signal[b, k]: the same integral of its
-    noise-free part sqrt(eta kappa) <a_r> (the conditional mean); psi_final[b]: final
-    normalised state (interaction picture); jumps[b]: number of quantum jumps; states
-    [b, k] the state at the end of bin k if requested."""
-
-    records: np.ndarray
-    signal: np.ndarray
-    psi_final: np.ndarray
-    jumps: np.ndarray
-    states: np.ndarray | None = None
-
-
-def drive_samples(drive, times: np.ndarray) -> np.ndarray:
-    """Omega(t) (rad/ns) of a drive at `times`: None -> 0, a PiecewiseDrive (reconstructed
-    AWG line), or a callable t -> Omega(t) (numpy)."""
-    times = np.asarray(times, dtype=np.float64)
-    if drive is None:
-        return np.zeros_like(times)
-    if callable(drive):
-        return np.asarray(drive(times), dtype=np.float64)
-    from ..pulses.reconstruction import evaluate_drive
-
-    return np.asarray(evaluate_drive(drive, times), dtype=np.float64)
-
-
-# The kernels work on real pairs (re, im) of (N_q, N_r) arrays: XLA on CPU vectorises real
-# float64 elementwise code far better than complex128 (measured ~3x), and no matrix is formed.
-
-
-def _cmul(a, b):
-    return (a[0] * b[0] - a[1] * b[1], a[0] * b[1] + a[1] * b[0])
-
-
-def _shift_down(x, axis: int):
-    """y[n] = x[n+1], y[N-1] = 0 along `axis`."""
-    n = x.shape[axis]
-    body = jax.lax.slice_in_dim(x, 1, n, axis=axis)
-    return jnp.concatenate([body, jnp.zeros_like(jax.lax.slice_in_dim(x, 0, 1, axis=axis))], axis=axis)
-
-
-def _shift_up(x, axis: int):
-    """y[n] = x[n-1], y[0] = 0 along `axis`."""
-    n = x.shape[axis]
-    body = jax.lax.slice_in_dim(x, 0, n - 1, axis=axis)
-    return jnp.concatenate([jnp.zeros_like(jax.lax.slice_in_dim(x, 0, 1, axis=axis)), body], axis=axis)
-
-
-def _lower(v, c, axis: int):
-    """(a v)[n] = c[n] v[n+1]; c = (re, im) broadcastable, c[N-1] = 0 (padding)."""
-    return _cmul(c, (_shift_down(v[0], axis), _shift_down(v[1], axis)))
-
-
-def _raise(v, c, axis: int):
-    """(a^dag v)[n] = conj(c[n-1]) v[n-1]."""
-    w = (c[0] * v[0] + c[1] * v[1], c[0] * v[1] - c[1] * v[0])
-    return (_shift_up(w[0], axis), _shift_up(w[1], axis))
-
-
-def _x_act(v, c, axis: int):
-    lo, hi = _lower(v, c, axis), _raise(v, c, axis)
-    return (lo[0] + hi[0], lo[1] + hi[1])
-
-
-def _axpy(a, x, y):
-    """y + a x for real scalar a."""
-    return (y[0] + a * x[0], y[1] + a * x[1])
-
-
-def _scale(c, x):
-    """complex scalar c = (re, im) times pair x."""
-    return (c[0] * x[0] - c[1] * x[1], c[0] * x[1] + c[1] * x[0])
+__all__ = ["SSEIntegrator"]
 
 
 class SSEIntegrator:
@@ -214,8 +91,8 @@ class SSEIntegrator:
         nq, nr = model.n_q, model.n_r
         h = grid.dt
         t_half = grid.t0 + 0.5 * h * np.arange(2 * grid.n_steps + 1)
-        self._om_q = jnp.asarray(drive_samples(drive_q, t_half))
-        self._om_r = jnp.asarray(drive_samples(drive_r, t_half))
+        self._om_q = jnp.asarray(drive_values(drive_q, t_half))
+        self._om_r = jnp.asarray(drive_values(drive_r, t_half))
 
         # padded ladder coefficients: c[n] = <n|a|n+1> (c[N-1] = 0)
         sq = np.append(np.sqrt(np.arange(1, nq, dtype=np.float64)), 0.0)
@@ -269,27 +146,27 @@ class SSEIntegrator:
             # A psi = -i H_I psi - (K/2) psi, H_I = X_r (g X_q + Omega_r) + Omega_q X_q (+ diag)
             v = (om_r * psi[0], om_r * psi[1])
             if has_q:
-                u = _x_act(psi, cq, 0)
-                v = _axpy(g, u, v)
-            hv = _x_act(v, cr, 1)
+                u = x_act(psi, cq, 0)
+                v = axpy(g, u, v)
+            hv = x_act(v, cr, 1)
             if has_q:
-                hv = _axpy(om_q, u, hv)
+                hv = axpy(om_q, u, hv)
             if ediag is not None:
                 hv = (hv[0] + ediag * psi[0], hv[1] + ediag * psi[1])
             return (hv[1] - half_k * psi[0], -hv[0] - half_k * psi[1])
 
         def a_r(psi):
-            return _lower(psi, sr_c, 1)
+            return lower_op(psi, sr_c, 1)
 
         def apply_jump(psi, kind, cq_end):
             if kind == "aq":
-                return _lower(psi, cq_end, 0)
+                return lower_op(psi, cq_end, 0)
             if kind == "aqd":
-                return _raise(psi, cq_end, 0)
+                return raise_op(psi, cq_end, 0)
             if kind == "nq":
                 return (nqv_j * psi[0], nqv_j * psi[1])
             if kind == "ard":
-                return _raise(psi, sr_c, 1)
+                return raise_op(psi, sr_c, 1)
             return (nrv_j * psi[0], nrv_j * psi[1])
 
         def jump_rate(psi):
@@ -303,9 +180,9 @@ class SSEIntegrator:
             normals, unis = noise
             cqs, crs, oq, orr = shared
             k1 = deriv(psi, cqs[0], crs[0], oq[0], orr[0])
-            k2 = deriv(_axpy(0.5 * h, k1, psi), cqs[1], crs[1], oq[1], orr[1])
-            k3 = deriv(_axpy(0.5 * h, k2, psi), cqs[1], crs[1], oq[1], orr[1])
-            k4 = deriv(_axpy(h, k3, psi), cqs[2], crs[2], oq[2], orr[2])
+            k2 = deriv(axpy(0.5 * h, k1, psi), cqs[1], crs[1], oq[1], orr[1])
+            k3 = deriv(axpy(0.5 * h, k2, psi), cqs[1], crs[1], oq[1], orr[1])
+            k4 = deriv(axpy(h, k3, psi), cqs[2], crs[2], oq[2], orr[2])
             psi_d = tuple(psi[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) for i in range(2))
             apsi = a_r(psi_d)
             # record drift: trapezoid of <a_r> over the step (start state, and the state
@@ -330,9 +207,9 @@ class SSEIntegrator:
                 dz2 = (s_un * al[0] * h + sqh * normals[:, col], s_un * al[1] * h + sqh * normals[:, col + 1])
                 dv = (dv[0] + s_un * dz2[0], dv[1] - s_un * dz2[1])
             m2 = (0.5 * (dv[0] ** 2 - dv[1] ** 2 - np.real(ito)), 0.5 * (2.0 * dv[0] * dv[1] - np.imag(ito)))
-            a1 = _scale(dv, apsi)
+            a1 = scaled(dv, apsi)
             if milstein:
-                a2 = _scale(m2, a_r(apsi))
+                a2 = scaled(m2, a_r(apsi))
                 psi_k = (psi_d[0] + a1[0] + a2[0], psi_d[1] + a1[1] + a2[1])
             else:  # Euler-Maruyama kick (order 1/2), kept for the convergence test
                 psi_k = (psi_d[0] + a1[0], psi_d[1] + a1[1])
@@ -404,7 +281,7 @@ class SSEIntegrator:
                     return jax.random.normal(k1, (n_sub, n_norm)), jax.random.uniform(k2, (n_sub, 2))
 
                 nrm, un = jax.vmap(per_bin)(jnp.arange(grid.n_bins))
-                thr = -jnp.log1p(-jax.random.uniform(jax.random.fold_in(k, _THRESHOLD_STREAM)))
+                thr = -jnp.log1p(-jax.random.uniform(jax.random.fold_in(k, THRESHOLD_STREAM)))
                 return nrm, un, thr
 
             return jax.vmap(per_key)(keys)
@@ -447,7 +324,7 @@ class SSEIntegrator:
             return rec, sig, psi, carry[4], states
 
         def run_keys(psi0, keys, coeffs):
-            thr0 = jax.vmap(lambda k: -jnp.log1p(-jax.random.uniform(jax.random.fold_in(k, _THRESHOLD_STREAM))))(keys)
+            thr0 = jax.vmap(lambda k: -jnp.log1p(-jax.random.uniform(jax.random.fold_in(k, THRESHOLD_STREAM))))(keys)
             carry = init_carry(psi0, thr0)
 
             def outer(c, xs):
@@ -518,10 +395,3 @@ def _choose_backend(backend: str, needs_jax: bool) -> str:
     from ..simulation.backends import resolve_backend
 
     return resolve_backend(backend)
-
-
-def trajectory_keys(seed: int, indices) -> jnp.ndarray:
-    """PRNG keys of trajectories `indices` for `seed` (one key per trajectory)."""
-    base = jax.random.PRNGKey(int(seed))
-    return jax.vmap(lambda i: jax.random.fold_in(base, i))(jnp.asarray(np.asarray(indices, dtype=np.uint32)))
-

@@ -17,7 +17,7 @@ import numpy as np
 from ..pulses.reconstruction import PiecewiseDrive, evaluate_drive, reconstruct_line
 from ..pulses.tones import KIND_COLUMN, PACKED_FIELDS, drive_from_packed
 
-__all__ = ["DriveKind", "split_drive", "drives_from_schedule", "max_drive_frequency"]
+__all__ = ["DriveKind", "split_drive", "drives_from_schedule", "drive_values", "max_drive_frequency"]
 
 
 @dataclass(frozen=True)
@@ -93,10 +93,26 @@ def max_drive_frequency(drive: Any) -> float:
     return float(np.max(np.abs(arr[..., 6])))
 
 
-def drives_from_schedule(schedule) -> dict[str, PiecewiseDrive]:
-    """{'transmon': ..., 'resonator': ...} PiecewiseDrives of a SampledSchedule's two lines,
-    reconstructed by its documented rule (`schedule.reconstruction`)."""
-    return {
-        target: reconstruct_line(schedule.line_for(target), schedule.reconstruction)
-        for target in ("transmon", "resonator")
-    }
+def drives_from_schedule(schedule) -> dict[str, PiecewiseDrive | None]:
+    """{'transmon': ..., 'resonator': ...} PiecewiseDrives of a SampledSchedule's lines,
+    reconstructed by its documented rule (`schedule.reconstruction`); None for a target the
+    schedule has no line for."""
+    out = {}
+    for target in ("transmon", "resonator"):
+        try:
+            line = schedule.line_for(target)
+        except KeyError:
+            out[target] = None
+            continue
+        out[target] = reconstruct_line(line, schedule.reconstruction)
+    return out
+
+
+def drive_values(drive, times) -> np.ndarray:
+    """Omega(t) (rad/ns, numpy) of any drive `simulate` accepts (None, a packed tone array, a
+    PiecewiseDrive) or of a callable t -> Omega(t), at `times` (ns)."""
+    times = np.asarray(times, dtype=np.float64)
+    if callable(drive) and not isinstance(drive, PiecewiseDrive):
+        return np.asarray(drive(times), dtype=np.float64)
+    kind, params = split_drive(drive)
+    return np.asarray(kind.evaluate(times, params, xp=np), dtype=np.float64)

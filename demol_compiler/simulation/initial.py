@@ -1,17 +1,26 @@
-"""Initial states from labels: 'g', 'e', 'f', 'h' or a level number, and coherent
-combinations 'e+0.1f' = sqrt(0.9)|e> + sqrt(0.1)|f> (weights are populations; the first
-term takes the remainder), 'g+0.5e', '0.2*g+0.8*3'. The resonator starts in vacuum.
-Also accepts a transmon vector (N_q,), a full vector (D,) or a density matrix (D, D)."""
+"""Initial states, the one module that builds them (numpy only).
+
+`parse_initial`: density matrices from labels: 'g', 'e', 'f', 'h' or a level number, and
+coherent combinations 'e+0.1f' = sqrt(0.9)|e> + sqrt(0.1)|f> (weights are populations; the
+first term takes the remainder), 'g+0.5e', '0.2*g+0.8*3'. The resonator starts in vacuum.
+Also accepts a transmon vector (N_q,), a full vector (D,) or a density matrix (D, D).
+`ket`, `superposition`: Fock kets and coherent superpositions |n_q, n_r> (e.g. the paper's
+residual-photon |f> state, RESIDUAL_F). `initial_ket`: the SME readout's pure |g,0> or |e,0>,
+bare or dressed, in the interaction picture."""
 
 from __future__ import annotations
 
+import math
 import re
 
 import numpy as np
 
-from .operators import LindbladModel
+from .operators import LindbladModel, bare_energies, lab_hamiltonian_parts
 
-__all__ = ["LEVEL_NAMES", "parse_initial"]
+__all__ = ["LEVEL_NAMES", "RESIDUAL_F", "parse_initial", "ket", "superposition", "initial_ket"]
+
+#: |f> with residual resonator photons (the paper's rho_2): populations of |f,0>, |f,1>, |f,2>.
+RESIDUAL_F = (0.80, 0.15, 0.05)
 
 LEVEL_NAMES = {"g": 0, "e": 1, "f": 2, "h": 3}
 _TERM = re.compile(r"^\s*(?:(?P<w>\d*\.\d+|\d+\.\d*|\d+(?=\s*\*))\s*\*?\s*)?(?:(?P<name>[gefh])|\|?(?P<num>\d+)>?)\s*$")
@@ -66,3 +75,36 @@ def parse_initial(label, model: LindbladModel) -> np.ndarray:
     vac[0] = 1.0
     psi = np.kron(psi_q, vac)
     return np.outer(psi, psi.conj())
+
+
+def ket(model: LindbladModel, nq: int, nr: int) -> np.ndarray:
+    """|nq, nr> as a (D,) complex vector."""
+    psi = np.zeros(model.dim, dtype=np.complex128)
+    psi[nq * model.n_r + nr] = 1.0
+    return psi
+
+
+def superposition(model: LindbladModel, terms: list[tuple[int, int, float]]) -> np.ndarray:
+    """Density matrix of sum_k sqrt(p_k) |nq_k, nr_k> (populations p_k, normalised)."""
+    psi = sum(math.sqrt(p) * ket(model, a, b) for a, b, p in terms)
+    psi = psi / np.linalg.norm(psi)
+    return np.outer(psi, psi.conj())
+
+
+def initial_ket(model: LindbladModel, label: str, kind: str = "bare", t0: float = 0.0) -> np.ndarray:
+    """|g,0> or |e,0> as an (N_q, N_r) array in the interaction picture at t0 (ns). kind="bare":
+    the bare Fock state; kind="dressed": the eigenvector of H_drift (Eqs. 1, no drive) with the
+    largest overlap with it."""
+    nq_level = {"g": 0, "e": 1}[label]
+    psi = np.zeros((model.n_q, model.n_r), dtype=np.complex128)
+    psi[nq_level, 0] = 1.0
+    if kind == "bare":
+        return psi
+    if kind != "dressed":
+        raise ValueError(f"initial must be 'bare' or 'dressed', got {kind!r}")
+    h_drift, _, _ = lab_hamiltonian_parts(model)
+    _, vecs = np.linalg.eigh(h_drift)
+    k = int(np.argmax(np.abs(vecs[nq_level * model.n_r, :])))
+    v = vecs[:, k] * np.sign(vecs[nq_level * model.n_r, k])
+    v = v * np.exp(1j * bare_energies(model) * t0)  # psi_I = e^{i H0 t0} psi_lab
+    return v.reshape(model.n_q, model.n_r)

@@ -10,8 +10,9 @@ from __future__ import annotations
 
 from functools import lru_cache
 
-from ..jax64 import jax, jnp
 import numpy as np
+
+from ..jax64 import jax, jnp
 
 from . import tableau as tb
 from .drives import DriveKind

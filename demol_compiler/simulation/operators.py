@@ -26,6 +26,7 @@ __all__ = [
     "build_model",
     "destroy",
     "lab_operators",
+    "drive_operators",
     "lab_hamiltonian_parts",
     "collapse_operators",
     "bare_energies",
@@ -126,14 +127,23 @@ def lab_operators(model: LindbladModel) -> dict[str, np.ndarray]:
     return {"a_q": a_q, "a_r": a_r, "n_q": a_q.T @ a_q, "n_r": a_r.T @ a_r}
 
 
+def drive_operators(n_q: int, n_r: int) -> tuple[np.ndarray, np.ndarray]:
+    """(X_q, X_r) = (a_q + a_q^dag, a_r + a_r^dag) on the full space (transmon first)."""
+    a_q, a_r = destroy(n_q), destroy(n_r)
+    return np.kron(a_q + a_q.T, np.eye(n_r)), np.kron(np.eye(n_q), a_r + a_r.T)
+
+
 def lab_hamiltonian_parts(model: LindbladModel) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(H_drift, X_q, X_r) dense (rad/ns): H(t) = H_drift + Omega_q(t) X_q + Omega_r(t) X_r,
-    H_drift = H0 + g X_q X_r, X = a + a^dag."""
-    ops = lab_operators(model)
-    x_q = ops["a_q"] + ops["a_q"].T
-    x_r = ops["a_r"] + ops["a_r"].T
-    h0 = np.diag(bare_energies(model))
-    return h0 + model.g * (x_q @ x_r), x_q, x_r
+    H_drift = w_q n_q + (delta/2) a_q^dag^2 a_q^2 + w_r n_r + g X_q X_r (the drift the dressed
+    spectrum diagonalises, `physics.spectrum`)."""
+    a_q, a_r = destroy(model.n_q), destroy(model.n_r)
+    h_q = model.omega_q * (a_q.T @ a_q) + 0.5 * model.delta * (a_q.T @ a_q.T @ a_q @ a_q)
+    h_r = model.omega_r * (a_r.T @ a_r)
+    x_q, x_r = drive_operators(model.n_q, model.n_r)
+    h = (np.kron(h_q, np.eye(model.n_r)) + np.kron(np.eye(model.n_q), h_r)
+         + model.g * np.kron(a_q + a_q.T, a_r + a_r.T))
+    return h, x_q, x_r
 
 
 def collapse_operators(model: LindbladModel) -> list[np.ndarray]:

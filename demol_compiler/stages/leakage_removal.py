@@ -12,9 +12,8 @@ from __future__ import annotations
 
 from ..calibration.design import design_leakage_removal
 from ..model.schedule import StageBlock
-from ..physics.spectrum import ac_stark_transitions
 from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
-from .common import flat_top_tone, sideband_amplitude, tau_r_window
+from .common import calibrated_block, quick_sideband_coupling, stark_shifted_tones, tau_r_window
 
 OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: uncalibrated design only
 
@@ -22,25 +21,11 @@ OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: unca
 def build(ctx) -> StageBlock:
     window = ctx.option("duration", tau_r_window(ctx, 2.0))  # 200 ns on the paper device
     t_rise = ctx.option("t_rise", 4.0)
-    calibrated = ctx.calibrated(
-        lambda: design_leakage_removal(ctx.device, ctx.qubit_name, duration=window, t_rise=t_rise), window, {"t_rise": t_rise}
-    )
-    if calibrated is not None:
-        return StageBlock(name="leakage_removal", duration=window, pulses=calibrated)
-    fraction = ctx.option("coupling_fraction", 1.0)
-    q = ctx.qubit
-    detuning = q.transmon.omega - q.resonator.omega
-    target = fraction * 0.25 * q.resonator.kappa
-    amp = sideband_amplitude(q.g, q.transmon.delta, detuning, target)
-    bare = ctx.transitions
-    shifted = ac_stark_transitions(
-        ctx.device, ctx.qubit_name, [("transmon", amp, bare.f0_g1), ("transmon", amp, bare.f1_g2)]
-    )
-    line = ctx.line_name("transmon")
-    pulses = (
-        flat_top_tone(line, "swap", amp, window, shifted.f0_g1, t_rise),
-        flat_top_tone(line, "leak", amp, window, shifted.f1_g2, t_rise),
-    )
+    block = calibrated_block(ctx, "leakage_removal", design_leakage_removal, window, t_rise)
+    if block is not None:
+        return block
+    _, amp = quick_sideband_coupling(ctx)
+    pulses = stark_shifted_tones(ctx, window, t_rise, [("swap", amp, "f0_g1"), ("leak", amp, "f1_g2")])
     return StageBlock(name="leakage_removal", plugin="", start=0.0, duration=window, pulses=pulses)
 
 

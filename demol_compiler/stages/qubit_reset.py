@@ -14,9 +14,8 @@ import math
 
 from ..calibration.design import design_qubit_reset
 from ..model.schedule import StageBlock
-from ..physics.spectrum import ac_stark_transitions
 from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
-from .common import flat_top_tone, sideband_amplitude, tau_r_window
+from .common import calibrated_block, quick_sideband_coupling, stark_shifted_tones, tau_r_window
 
 OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: uncalibrated design only
 #: ns; the paper uses 400 ns. 500 ns measured better from |e> (98.8 -> 99.1 %, 5 x 10) at equal
@@ -29,26 +28,12 @@ DEFAULT_DURATION_TAU_R = 4.5  # x tau_r = 2 pi / kappa_r: 450 ns on the paper de
 def build(ctx) -> StageBlock:
     window = ctx.option("duration", tau_r_window(ctx, DEFAULT_DURATION_TAU_R))
     t_rise = ctx.option("t_rise", 4.0)
-    calibrated = ctx.calibrated(
-        lambda: design_qubit_reset(ctx.device, ctx.qubit_name, duration=window, t_rise=t_rise), window, {"t_rise": t_rise}
-    )
-    if calibrated is not None:
-        return StageBlock(name="qubit_reset", duration=window, pulses=calibrated)
-    fraction = ctx.option("coupling_fraction", 1.0)
-    q = ctx.qubit
-    detuning = q.transmon.omega - q.resonator.omega
-    coupling = fraction * 0.25 * q.resonator.kappa
-    amp_swap = sideband_amplitude(q.g, q.transmon.delta, detuning, coupling)
+    block = calibrated_block(ctx, "qubit_reset", design_qubit_reset, window, t_rise)
+    if block is not None:
+        return block
+    coupling, amp_swap = quick_sideband_coupling(ctx)
     amp_ef = math.sqrt(2.0) * coupling  # <f|a^dag|e> = sqrt 2, RWA coupling sqrt(2) E / 2
-    bare = ctx.transitions
-    shifted = ac_stark_transitions(
-        ctx.device, ctx.qubit_name, [("transmon", amp_swap, bare.f0_g1), ("transmon", amp_ef, bare.ef)]
-    )
-    line = ctx.line_name("transmon")
-    pulses = (
-        flat_top_tone(line, "ef", amp_ef, window, shifted.ef, t_rise),
-        flat_top_tone(line, "swap", amp_swap, window, shifted.f0_g1, t_rise),
-    )
+    pulses = stark_shifted_tones(ctx, window, t_rise, [("ef", amp_ef, "ef"), ("swap", amp_swap, "f0_g1")])
     return StageBlock(name="qubit_reset", plugin="", start=0.0, duration=window, pulses=pulses)
 
 

@@ -26,7 +26,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..calibration.ensembles import RESIDUAL_F, superposition
+from ..simulation.initial import RESIDUAL_F, superposition
 from ..model.schedule import SampledSchedule
 from ..pulses.reconstruction import shift_drive
 

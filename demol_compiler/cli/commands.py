@@ -1,0 +1,241 @@
+"""The `demol` subcommands: thin wrappers that parse, call the API and print."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from ..errors import DemolError
+from .args import _backend, _check_folder, _check_output, _initial, _parse_options, _parse_replace
+
+
+def _notice_uncalibrated(schedule, device: str, qubit: str) -> None:
+    """One line on stderr when a stage found no stored calibration for this device's physics
+    and fell back to its uncalibrated design (marked `STAGE=uncalibrated` in the provenance)."""
+    entries = (schedule.provenance.calibration or "").split(",")
+    missing = [e.split("=")[0] for e in entries if e.endswith("=uncalibrated")]
+    if missing:
+        print(f"demol: note: no stored calibration for {', '.join(missing)} of this device (its physics or stage options match no "
+              f"stored record): --no-calibrate uses the uncalibrated design, marked in the provenance; "
+              f"`demol calibrate {device} --qubit {qubit}` (about 1-2 min) or compile without --no-calibrate makes one",
+              file=sys.stderr)
+
+
+def _cmd_compile(args: argparse.Namespace) -> int:
+    from ..model.formats import registered_formats
+
+    _check_output(args.out, "--out", tuple(s for fmt in registered_formats() for s in fmt.suffixes))
+    from ..model.instruction import DemolitionMeasure
+    from ..pipeline.compiler import compile_schedule
+    from ..schedule import save_schedule
+
+    device = _load_device(args.device)
+    instruction = DemolitionMeasure(qubit=args.qubit, **({"max_duration": args.max_duration} if args.max_duration else {}))
+    options = dict(disable=tuple(args.disable), replace=_parse_replace(args.replace), allow_clipping=args.allow_clipping,
+                   options=_parse_options(args.option))
+    # first without calibrating (seconds): every error of the spec, the options or legalisation
+    # shows before minutes of calibration; then calibrate what has no stored record
+    schedule = compile_schedule(device, instruction, **options)
+    if "=uncalibrated" in (schedule.provenance.calibration or "") and not args.no_calibrate:
+        schedule = compile_schedule(device, instruction, calibrate=True, progress=True, **options)
+    _notice_uncalibrated(schedule, args.device, args.qubit)
+    save_schedule(schedule, args.out)
+    stages = " -> ".join(b.name for b in schedule.timed.blocks)
+    print(f"wrote {args.out}: {schedule.duration:.1f} ns, {len(schedule.lines)} lines, stages {stages}")
+    return 0
+
+
+def _cmd_calibrate(args: argparse.Namespace) -> int:
+
+    from ..calibration.store import CalibrationStore
+    from ..model.instruction import DemolitionMeasure
+    from ..pipeline.compiler import compile_schedule
+
+    store_dir = Path(args.store) if args.store else None
+    # a fresh calibration: read nothing but the target directory, write there
+    store = CalibrationStore([store_dir]) if store_dir else CalibrationStore()
+    if args.force and store_dir is None:
+        raise DemolError("--force needs --store DIR (it recalibrates into that directory)")
+    if args.force:
+        for old in store_dir.glob("*.json"):
+            old.unlink()
+    schedule = compile_schedule(_load_device(args.device), DemolitionMeasure(qubit=args.qubit), calibrate=True, store=store,
+                                progress=True)
+    print(f"calibrated {args.device} {args.qubit}: {schedule.provenance.calibration or 'nothing to calibrate'} in {store.directories[0]}")
+    return 0
+
+
+def _load_device(name: str):
+    """A built-in device or a spec file; a spec of measured values is fitted (one note line)."""
+    from ..physics.fit import load_any_device
+
+    device, fit = load_any_device(name)
+    if fit is not None:
+        print(f"demol: note: {name}: bare parameters fitted to the measured values (residuals <= "
+              f"{fit.max_residual:.1e} GHz; "
+              f"see demol device fit {name})", file=sys.stderr)
+    return device
+
+
+def _cmd_device(args: argparse.Namespace) -> int:
+    from ..model.device import builtin_device_names
+
+    if args.name is None:
+        print("\n".join(builtin_device_names()))
+        return 0
+    if args.name == "fit":
+        return _device_fit(args)
+    if args.file is not None:
+        raise DemolError(f"demol device {args.name} takes no file (did you mean: demol device fit {args.file}?)")
+    device = _load_device(args.name)
+    sys.stdout.write(_device_header(device) + device.to_yaml(commented=True))
+    return 0
+
+
+def _device_fit(args: argparse.Namespace) -> int:
+    """demol device fit MEASURED [--out SPEC]: the bare spec of a measured one, residuals on stderr."""
+    from ..model.atomic import atomic_write
+    from ..physics.fit import fit_device
+    from ..model.device import read_spec_data
+
+    if args.file is None:
+        raise DemolError("demol device fit needs a spec of measured values: demol device fit measured.yaml")
+    _check_output(args.out, "--out", (".yaml", ".yml"))
+    data, source = read_spec_data(args.file)
+    fit = fit_device(data, source)
+    text = _device_header(fit.device) + "# fitted by demol device fit from " + source + ":\n" + "".join(
+        f"#   {line}\n" for line in fit.table().splitlines()) + fit.device.to_yaml(commented=True)
+    print(fit.table(), file=sys.stderr)
+    if args.out is None:
+        sys.stdout.write(text)
+    else:
+        atomic_write(Path(args.out), lambda tmp: Path(tmp).write_text(text, encoding="utf-8"), what="device spec")
+        print(f"wrote {args.out}", file=sys.stderr)
+    return 0
+
+
+def _device_header(device) -> str:
+    """Comment lines with what a lab measures, from the spec's bare model (exact diagonalisation)."""
+    from ..physics.spectrum import transitions
+
+    lines = [f"# device '{device.name}': units GHz, ns, K, rad/ns (full_scale). Bare parameters; the spectrum",
+             "# of this model, for comparison with measured values:"]
+    for name in device.qubits:
+        tr = transitions(device, name)
+        lines.append(f"#   {name}: f_ge {tr.ge:.6f}, f_ef {tr.ef:.6f}, resonator with the qubit in g / e "
+                     f"{tr.resonator_g:.6f} / {tr.resonator_e:.6f} GHz, chi/2pi = (f_r|e - f_r|g)/2 {1e3 * tr.chi:.4f} MHz")
+    return "\n".join(lines) + "\n"
+
+
+def _cmd_plugins(args: argparse.Namespace) -> int:
+    from ..pipeline.manager import plan_pipeline
+    from ..pipeline.registry import discover_plugins
+
+    plugins = discover_plugins()
+    stages, lowering = plan_pipeline(plugins)
+    order = {p.name: k for k, p in enumerate(stages + [lowering])}
+    passes = sorted(
+        ((reg, plugin) for plugin in plugins for reg in plugin.passes),
+        key=lambda item: (order.get(item[0].name, len(order)), item[0].name),
+    )
+    rows = [("stage", "kind", "anchor", "priority", "plugin", "distribution", "version", "description")]
+    for reg, plugin in passes:
+        anchor = f"after {reg.after}" if reg.after else f"before {reg.before}" if reg.before else "-"
+        rows.append((reg.name, reg.kind, anchor, str(reg.priority), plugin.name, plugin.distribution, plugin.version,
+                     reg.description))
+    widths = [max(len(r[k]) for r in rows) for k in range(len(rows[0]) - 1)]
+    for r in rows:
+        print("  ".join(c.ljust(w) for c, w in zip(r, widths)) + "  " + r[-1])
+    return 0
+
+
+def _cmd_show(args: argparse.Namespace) -> int:
+    from ..schedule import load_schedule
+    from ..summary import summarise
+
+    print(summarise(load_schedule(args.file)))
+    return 0
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    _check_output(args.out, "--out", (".json",))
+    from ..model.atomic import write_json
+    from ..schedule import load_schedule
+    from ..verification.verify import simulate_schedule
+
+    backend = _backend(args.backend)
+    schedule = load_schedule(args.file)
+    error = {"embedded": True, "halving": "halving", "none": False}[args.error]
+    try:
+        result = simulate_schedule(
+            schedule, _initial(args.initial), levels=args.levels, t_start=args.t_start, t_stop=args.t_stop,
+            observe_every=args.observe_every, progress=not args.quiet, error_estimate=error, backend=backend,
+        )
+    except ValueError as exc:  # bad window, bad initial-state label
+        raise DemolError(str(exc)) from None
+    data = result.to_dict(include_final_rho=args.final_rho)
+    data.update({"schedule": str(args.file), "t_start_ns": args.t_start, "model": "lab frame, no RWA, drives from the sampled I/Q"})
+    write_json(args.out, data, "simulation result")
+    pg = ", ".join(f"{lab}: P_g={result.populations[k, -1, 0]:.5f}" for k, lab in enumerate(result.labels))
+    err = "" if result.integration_error is None else f", integration error <= {float(np.max(result.integration_error)):.2e}"
+    print(f"wrote {args.out}: {result.times[-1]:.1f} ns at {result.levels[0]}x{result.levels[1]} in {result.wall_time:.1f} s "
+          f"[{result.backend}] ({pg}{err})")
+    return 0
+
+
+def _cmd_readout(args: argparse.Namespace) -> int:
+    _check_output(args.out, "--out", (".json",))
+    _check_output(args.plot, "--plot", (".png", ".pdf", ".svg"))
+    from ..model.atomic import write_json
+    from ..readout import plot_readout, run_readout
+    from ..schedule import load_schedule
+
+    schedule = load_schedule(args.file)
+    result = run_readout(schedule, shots=args.shots, eta=args.eta, seed=args.seed, scheme=args.scheme,
+                         levels=args.levels, progress=not args.quiet)
+    data = result.to_dict()
+    write_json(args.out, data, "readout result")
+    if args.plot:
+        plot_readout(result, args.plot)
+    print(f"wrote {args.out}: SNR {data['snr']:.3f}, F_r {data['fidelity']:.5f}, assignment {data['assignment_fidelity']:.5f} ({data['shots']} shots, eta {data['eta']})")
+    return 0
+
+
+def _cmd_verify(args: argparse.Namespace) -> int:
+    _check_output(args.out, "--out", (".json",))
+    _check_folder(args.plots, "--plots")
+    from ..model.atomic import write_json
+    from ..schedule import load_schedule
+    from ..verification.verify import verify_schedule
+
+    backend = _backend(args.backend)
+    schedule = load_schedule(args.file)
+    if args.device:
+        import dataclasses
+
+        schedule = dataclasses.replace(schedule, device=_load_device(args.device))
+    if not args.quiet:
+        from ..verification.verify import estimate_seconds, verify_levels
+
+        levels = verify_levels(schedule, args.levels, args.fast)
+        seconds = estimate_seconds(schedule, levels, args.shots, len(args.also_eta), backend)
+        if seconds is not None:
+            print(f"demol: verify: expect about {max(1, round(seconds / 60))} min on this machine "
+                  f"({levels[0]} x {levels[1]} levels, {args.shots} SME shots); --fast takes a quick look",
+                  file=sys.stderr, flush=True)
+    run = verify_schedule(schedule, levels=args.levels, shots=args.shots, eta=args.eta, seed=args.seed,
+                          fast=args.fast, progress=not args.quiet, plots_dir=args.plots, backend=backend,
+                          extra_etas=tuple(args.also_eta))
+    write_json(args.out, run.report, "verification report")
+    r = run.report
+    from ..verification.targets import judgement_lines
+
+    fid = ", ".join(f"{k}: {v:.4f}" for k, v in r["reset_fidelity"].items())
+    print(f"wrote {args.out}: {r['duration_ns']:.0f} ns, reset fidelity {fid}" + (f" [fast mode, {r['levels'][0]} x {r['levels'][1]} levels]" if args.fast else ""))
+    print("\n".join(judgement_lines(r["judgement"])))
+    if r["truncation_check"]["warning"]:
+        print(f"demol: warning: {r['truncation_check']['warning']}", file=sys.stderr)
+    return 0
