@@ -1,14 +1,14 @@
-"""Instructions the compiler accepts: a `kind`-tagged union (room for more later)."""
+"""The instruction the compiler accepts: `demolition_measure` (its `kind` tag leaves room for more)."""
 
 from __future__ import annotations
 
-from typing import Annotated, Literal, Union
+from typing import Literal
 
 from pydantic import Field
 
 from .base import FrozenModel
 
-__all__ = ["DemolitionMeasure", "Instruction"]
+__all__ = ["DemolitionMeasure"]
 
 
 class DemolitionMeasure(FrozenModel):
@@ -19,5 +19,3 @@ class DemolitionMeasure(FrozenModel):
     qubit: str = Field(min_length=1)
     max_duration: float = Field(default=1100.0, gt=0.0, description="upper bound (ns)")
 
-
-Instruction = Annotated[Union[DemolitionMeasure], Field(discriminator="kind")]

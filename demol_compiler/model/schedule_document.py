@@ -35,6 +35,7 @@ __all__ = [
     "KNOWN_SCHEMA_VERSIONS",
     "LINE_META_FIELDS",
     "fail",
+    "read_bytes",
     "one_line",
     "check_header",
     "parse_json_text",
@@ -101,6 +102,15 @@ class DocumentMeta(FrozenModel):
 
 def one_line(text: str) -> str:
     return " ".join(str(text).split())
+
+
+def read_bytes(path: str, limit: int | None = None) -> bytes:
+    """The file's bytes (at most `limit`); a ScheduleFileError naming the path if unreadable."""
+    try:
+        with open(path, "rb") as handle:
+            return handle.read() if limit is None else handle.read(limit)
+    except OSError as exc:
+        raise fail(path, f"cannot read: {exc.strerror or exc}") from None
 
 
 def fail(source: str, what: str) -> ScheduleFileError:

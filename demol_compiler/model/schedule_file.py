@@ -16,7 +16,7 @@ from ..errors import ScheduleFileError
 from .atomic import atomic_write
 from .formats import format_for_content, format_for_path, get_format
 from .schedule import SampledSchedule
-from .schedule_document import check_writable, fail
+from .schedule_document import check_writable, fail, read_bytes
 
 __all__ = ["save_schedule", "load_schedule"]
 
@@ -39,11 +39,7 @@ def load_schedule(path: str | os.PathLike[str]) -> SampledSchedule:
         raise fail(source, "no such file")
     if target.is_dir():
         raise fail(source, "is a directory, not a schedule file")
-    try:
-        with open(target, "rb") as handle:
-            head = handle.read(64)
-    except OSError as exc:
-        raise fail(source, f"cannot read: {exc.strerror or exc}") from None
+    head = read_bytes(source, 64)
     if not head:
         raise fail(source, "empty file (not a schedule)")
     fmt = format_for_content(target, head) or get_format("json")  # its parser says what is wrong

@@ -14,7 +14,8 @@ import numpy as np
 from ..errors import ScheduleFileError
 from .formats import ScheduleFormat
 from .schedule import SampledSchedule
-from .schedule_document import FORMAT_NAME, check_header, fail, line_meta, metadata_of, parse_json_text, schedule_from_parts
+from .schedule_document import (FORMAT_NAME, check_header, fail, line_meta, metadata_of, parse_json_text, read_bytes,
+                                schedule_from_parts)
 
 __all__ = ["HDF5_SIGNATURE", "write_hdf5", "read_hdf5", "HDF5_FORMAT"]
 
@@ -173,12 +174,7 @@ def _sniff(head: bytes, path: Path) -> bool:
 
 
 def _read(path: str) -> SampledSchedule:
-    try:
-        with open(path, "rb") as handle:
-            head = handle.read(64)
-    except OSError as exc:
-        raise fail(path, f"cannot read: {exc.strerror or exc}") from None
-    if not _sniff(head, Path(path)):
+    if not _sniff(read_bytes(path, 64), Path(path)):
         raise fail(path, "not an HDF5 file (no HDF5 signature): truncated or corrupt")
     return read_hdf5(path)
 

@@ -9,7 +9,7 @@ from pathlib import Path
 
 from .formats import ScheduleFormat
 from .schedule import SampledSchedule
-from .schedule_document import check_writable, fail, metadata_of, parse_json_text, schedule_from_parts
+from .schedule_document import check_writable, fail, metadata_of, parse_json_text, read_bytes, schedule_from_parts
 
 __all__ = ["schedule_to_json", "schedule_from_json", "json_text", "JSON_FORMAT"]
 
@@ -52,11 +52,7 @@ def _write(schedule: SampledSchedule, path: str) -> None:
 
 
 def _read(path: str) -> SampledSchedule:
-    try:
-        data = Path(path).read_bytes()
-    except OSError as exc:
-        raise fail(path, f"cannot read: {exc.strerror or exc}") from None
-    return schedule_from_json(data, path)
+    return schedule_from_json(read_bytes(path), path)
 
 
 def _sniff(head: bytes, path: Path) -> bool:  # noqa: ARG001 - the format protocol

@@ -1,5 +1,5 @@
 """JSON Schema (draft 2020-12) of the JSON schedule file, generated from the document model
-(docs/schedule.schema.json; `DEMOL_REGENERATE=1 pytest tests/test_schedule_file.py`)."""
+(docs/schedule.schema.json; `DEMOL_REGENERATE=1 pytest tests/model/test_schedule_file.py`)."""
 
 from __future__ import annotations
 

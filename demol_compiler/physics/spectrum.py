@@ -28,7 +28,6 @@ __all__ = [
     "ac_stark_transitions",
 ]
 
-_LEVEL_NAMES = "gefhijklmn"
 
 
 def drift_hamiltonian(device: DeviceSpec, qubit: str, levels: tuple[int, int] | None = None) -> np.ndarray:

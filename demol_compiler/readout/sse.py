@@ -39,7 +39,7 @@ Scheme per step h (t_n = t0 + n h, never accumulated):
   3. normalise (a Kraus-type map, so positivity and normalisation hold by construction,
      in the spirit of Rouchon & Ralph 2015); then the jump test.
 Lie splitting of 1 and 2 leaves a local error [A, M] O(h^{3/2}) of zero mean, so the
-diffusive part keeps strong order 1 (tested in tests/test_readout_sse.py); the record
+diffusive part keeps strong order 1 (tested in tests/readout/test_readout_sse.py); the record
 drift <a_r> h is the trapezoid of its values at the start of the step and after step 1
 (the same increment enters the kick).
 """

@@ -2,7 +2,7 @@
 (RK4 of the no-jump part, Milstein kick of the linear SSE, normalisation, waiting-time jumps
 with the trapezoid-integrated rate) and the same noise, drawn by jax from the same PRNG
 streams, so the same seeds give the same records as `SSEIntegrator`'s jax path to round-off
-(tests/test_readout_sse_fused.py).
+(tests/readout/test_readout_sse_fused.py).
 
 Why: XLA's CPU code runs every shifted complex term of the step as its own loop over the
 (N_q, N_r, B) state, about 25-30 us per trajectory and step at 5 x 25 (docs/readout.md). Here

@@ -7,7 +7,7 @@ shifted term as its own scalar loop (about 10 us per term on 15,625 elements, me
 2-core machines), so one Verner step costs about 3 ms. Here each right-hand side is four fused,
 vectorisable passes over contiguous rows and a step costs about 1.2 ms (docs/benchmarks.md).
 jax remains the reference, the differentiable path and the GPU path; the two agree to
-round-off (tests/test_sim_backends.py).
+round-off (tests/simulation/test_sim_backends.py).
 
 One state's rows can be split between a team of threads (`interval(tid, nthreads, ...)`):
 each thread owns the rows [tid * D / T, (tid + 1) * D / T) of every stage, computes the

@@ -2,7 +2,7 @@
 schema for both, validation of every read problem as ScheduleFileError, atomic writes,
 and reading without jax. Schedules are built by hand from the IR on the `paper` device.
 
-Regenerate docs/schedule.schema.json with:  DEMOL_REGENERATE=1 pytest tests/test_schedule_file.py
+Regenerate docs/schedule.schema.json with:  DEMOL_REGENERATE=1 pytest tests/model/test_schedule_file.py
 """
 
 from __future__ import annotations
@@ -48,7 +48,7 @@ from demol_compiler.schedule import (
     schedule_to_json,
 )
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCHEMA_PATH = ROOT / "docs" / "schedule.schema.json"
 PAPER = load_device("paper")
 

@@ -14,7 +14,7 @@ import yaml
 from demol_compiler.cli import main
 from demol_compiler.schedule import load_schedule
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def run_demol(*args, env_path=None):

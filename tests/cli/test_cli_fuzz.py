@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 
 from demol_compiler.cli import main
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 SCHEDULE = str(ROOT / "schedules" / "paper_q0.h5")
 
 POSITIVE = ["-5", "0", "nan", "inf", "abc", "", "1e999", "-inf"]

@@ -16,7 +16,7 @@ from demol_compiler.model.device import load_device
 from demol_compiler.physics.fit import fit_device, load_any_device
 from demol_compiler.physics.spectrum import transitions
 
-EXAMPLE = Path(__file__).resolve().parent.parent / "docs" / "examples" / "measured_paper.yaml"
+EXAMPLE = Path(__file__).resolve().parents[2] / "docs" / "examples" / "measured_paper.yaml"
 
 
 @pytest.fixture(scope="module")

@@ -12,7 +12,7 @@ import numpy as np
 from demol_compiler.pulses.reconstruction import evaluate_drive, reconstruct_line
 from demol_compiler.schedule import load_schedule, save_schedule
 
-ROOT = Path(__file__).resolve().parent.parent
+ROOT = Path(__file__).resolve().parents[2]
 DOC = (ROOT / "docs" / "schedule-format.md").read_text()
 SCHEDULE = ROOT / "schedules" / "paper_q0.h5"
 
