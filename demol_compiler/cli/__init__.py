@@ -55,6 +55,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--qubit", required=True)
     p.add_argument("--store", default=None, metavar="DIR", help="calibration directory (default: the user store)")
     p.add_argument("--force", action="store_true", help="delete the records in --store DIR first")
+    p.add_argument("--no-check", dest="check", action="store_false",
+                   help="skip the check of every stage alone with one more transmon level (about 5 min at 5 x 25)")
     p.set_defaults(func=_cmd_calibrate)
 
     p = sub.add_parser("device", help="print a device spec as commented YAML (no name: list the built-in ones); "

@@ -49,7 +49,6 @@ def _cmd_compile(args: argparse.Namespace) -> int:
 
 
 def _cmd_calibrate(args: argparse.Namespace) -> int:
-
     from ..calibration.store import CalibrationStore
     from ..model.instruction import DemolitionMeasure
     from ..pipeline.compiler import compile_schedule
@@ -65,7 +64,28 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     schedule = compile_schedule(_load_device(args.device), DemolitionMeasure(qubit=args.qubit), calibrate=True, store=store,
                                 progress=True)
     print(f"calibrated {args.device} {args.qubit}: {schedule.provenance.calibration or 'nothing to calibrate'} in {store.directories[0]}")
+    if args.check:
+        _check_calibrated_stages(schedule)
     return 0
+
+
+def _check_calibrated_stages(schedule) -> None:
+    """Each stage alone at the spec's truncation and with one more transmon level; a warning line
+    when a figure moves by more than the verify threshold."""
+    from ..verification.verify import TRUNCATION_WARNING, stage_truncation_check
+
+    q = schedule.device.qubit(schedule.timed.qubit)
+    print(f"demol: checking the stages at {q.transmon.levels} x {q.resonator.levels} and {q.transmon.levels + 1} x "
+          f"{q.resonator.levels} levels (--no-check skips this; about 5 min at 5 x 25 on 2 cores)",
+          file=sys.stderr, flush=True)
+    report = stage_truncation_check(schedule)
+    n, m = report["levels"][0], report["check_levels"][0]
+    print(f"{'stage figure':<48}{n} levels  {m} levels   change")
+    for name, (base, more, change) in report["figures"].items():
+        mark = "  > %.1f %%" % (100 * TRUNCATION_WARNING) if abs(change) > TRUNCATION_WARNING else ""
+        print(f"{name:<48}{100 * base:7.3f} %  {100 * more:7.3f} %  {100 * change:+.3f} %{mark}")
+    if report["warning"]:
+        print(f"demol: warning: {report['warning']}", file=sys.stderr)
 
 
 def _load_device(name: str):

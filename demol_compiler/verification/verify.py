@@ -208,6 +208,45 @@ def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None =
     return stages, stage1, runs
 
 
+def _stage_figures(stages: dict) -> dict[str, float]:
+    """The stage-alone fidelities of a `stage_checks` report, by name."""
+    out = {}
+    for s, v in stages.get("readout_reset", {}).get("resonator_reset_fidelity", {}).items():
+        out[f"readout_reset resonator reset from {s}"] = v
+    if "leakage_removal" in stages:
+        out["leakage_removal P(g) + P(e) from residual f"] = stages["leakage_removal"]["fidelity"]
+    for s, v in stages.get("qubit_reset", {}).items():
+        out[f"qubit_reset P(g) from {s}"] = v
+    return out
+
+
+def stage_truncation_check(schedule: SampledSchedule, levels: tuple[int, int] | None = None,
+                           backend: str | None = None) -> dict:
+    """Every stage alone (as `demol verify` runs them) at `levels` (default the spec's) and with one
+    more transmon level: {"levels", "check_levels", "figures": {name: (at levels, at check, change)},
+    "max_abs_change", "warning"}; the warning (above TRUNCATION_WARNING) says the stage results
+    are not converged in the transmon truncation. The two truncations run concurrently."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    from ..simulation import build_model
+
+    levels = verify_levels(schedule, levels, fast=False)
+    check = (levels[0] + 1, levels[1])
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        jobs = [pool.submit(stage_checks, schedule, build_model(schedule.device, schedule.timed.qubit, lv), lv, backend)
+                for lv in (levels, check)]
+        base, more = (_stage_figures(job.result()[0]) for job in jobs)
+    figures = {k: (base[k], more[k], more[k] - base[k]) for k in base}
+    worst = max((abs(v[2]) for v in figures.values()), default=0.0)
+    warning = None
+    if worst > TRUNCATION_WARNING:
+        name = max(figures, key=lambda k: abs(figures[k][2]))
+        warning = (f"{name} changes by {100 * figures[name][2]:+.2f} % with one more transmon level ({check[0]}): the "
+                   f"calibrated stage is not converged at {levels[0]} levels; raise transmon.levels or weaken its drives")
+    return {"levels": list(levels), "check_levels": list(check), "figures": figures, "max_abs_change": worst,
+            "warning": warning}
+
+
 _READOUT_KEYS = ("snr", "fidelity", "assignment_fidelity", "p_e_given_g", "p_g_given_e", "shots", "eta", "seed",
                  "scheme", "threshold", "wall_time")
 

@@ -2,6 +2,7 @@
 every figure, and the numbers equal those of `demol simulate` and `demol readout`."""
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -138,3 +139,23 @@ def test_truncation_check_runs_one_more_transmon_level(verified):
     assert (check["warning"] is None) == (check["max_abs_change"] <= TRUNCATION_WARNING)
     # 3 transmon levels cannot hold the f0-g1 reset's dynamics: the check sees it
     assert check["max_abs_change"] > TRUNCATION_WARNING and "not converged at 3 levels" in check["warning"]
+
+
+def test_stage_truncation_check_reports_every_stage_and_warns_only_above_the_threshold():
+    """`demol calibrate`'s check of the calibrated stages with one more transmon level, on the
+    shipped schedule at a cheap truncation (3 x 6 against 4 x 6)."""
+    from demol_compiler.schedule import load_schedule
+    from demol_compiler.verification.verify import TRUNCATION_WARNING, stage_truncation_check
+
+    s = load_schedule(Path(__file__).resolve().parents[2] / "schedules" / "paper_q0.h5")
+    report = stage_truncation_check(s, levels=(3, 6))
+    assert report["levels"] == [3, 6] and report["check_levels"] == [4, 6]
+    figures = report["figures"]
+    assert len(figures) == 5 and any(k.startswith("leakage_removal") for k in figures)
+    for base, more, change in figures.values():
+        assert 0.0 <= base <= 1.0 + 1e-9 and 0.0 <= more <= 1.0 + 1e-9 and change == more - base
+    worst = max(abs(c) for _, _, c in figures.values())
+    assert report["max_abs_change"] == worst
+    assert (report["warning"] is not None) == (worst > TRUNCATION_WARNING)
+    if report["warning"]:
+        assert "not converged at 3 levels" in report["warning"]
