@@ -78,7 +78,7 @@ def _check_calibrated_stages(schedule) -> None:
     print(f"demol: checking the stages at {q.transmon.levels} x {q.resonator.levels} and {q.transmon.levels + 1} x "
           f"{q.resonator.levels} levels (--no-check skips this; about 5 min at 5 x 25 on 2 cores)",
           file=sys.stderr, flush=True)
-    report = stage_truncation_check(schedule)
+    report = stage_truncation_check(schedule, progress=True)
     n, m = report["levels"][0], report["check_levels"][0]
     print(f"{'stage figure':<48}{n} levels  {m} levels   change")
     for name, (base, more, change) in report["figures"].items():

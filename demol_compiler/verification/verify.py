@@ -167,8 +167,10 @@ def _stage1_transitions(stage1, block) -> dict[str, float]:
     return out
 
 
-def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None = None):
-    """(stages report, Stage I result, all stage results): each stage alone on its block."""
+def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None = None, done=None):
+    """(stages report, Stage I result, all stage results): each stage alone on its block.
+    done(state_ns): called after each run with its states x window (ns), for a progress bar."""
+    done = done or (lambda state_ns: None)
     stages: dict[str, dict] = {}
     runs = []
     stage1 = None
@@ -177,6 +179,7 @@ def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None =
         stage1 = simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b1.start, t_stop=b1.stop,
                                    observe_every=STAGE_I_OBSERVE, progress=False, backend=backend)
         runs.append(stage1)
+        done(2 * b1.duration)
         rho = stage1.final_rho
         idx = {"g": 0, "e": model.n_r}
         alpha = stage1.alpha_re + 1j * stage1.alpha_im
@@ -197,6 +200,7 @@ def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None =
         s2 = simulate_schedule(schedule, [leaked], levels=levels, t_start=b2.start, t_stop=b2.stop,
                                observe_every=None, progress=False, backend=backend)
         runs.append(s2)
+        done(b2.duration)
         pops = s2.populations[0, -1]
         stages["leakage_removal"] = {"fidelity": float(pops[0] + pops[1]), "initial_photon_populations": list(RESIDUAL_F)}
     b3 = _block(schedule, "qubit_reset")
@@ -204,6 +208,7 @@ def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None =
         s3 = simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b3.start, t_stop=b3.stop,
                                observe_every=None, progress=False, backend=backend)
         runs.append(s3)
+        done(2 * b3.duration)
         stages["qubit_reset"] = {s: float(s3.populations[k, -1, 0]) for k, s in enumerate(("g", "e"))}
     return stages, stage1, runs
 
@@ -221,21 +226,39 @@ def _stage_figures(stages: dict) -> dict[str, float]:
 
 
 def stage_truncation_check(schedule: SampledSchedule, levels: tuple[int, int] | None = None,
-                           backend: str | None = None) -> dict:
+                           backend: str | None = None, progress: bool = False) -> dict:
     """Every stage alone (as `demol verify` runs them) at `levels` (default the spec's) and with one
     more transmon level: {"levels", "check_levels", "figures": {name: (at levels, at check, change)},
     "max_abs_change", "warning"}; the warning (above TRUNCATION_WARNING) says the stage results
-    are not converged in the transmon truncation. The two truncations run concurrently."""
+    are not converged in the transmon truncation. The two truncations run concurrently;
+    `progress` shows one bar over both (state-ns, the larger truncation weighted by its cost)."""
+    import threading
     from concurrent.futures import ThreadPoolExecutor
+
+    from tqdm.auto import tqdm
 
     from ..simulation import build_model
 
     levels = verify_levels(schedule, levels, fast=False)
     check = (levels[0] + 1, levels[1])
+    weight = {levels: 1.0, check: (check[0] / levels[0]) ** 2}  # a step costs ~ D^2
+    blocks = [b.duration for b in schedule.timed.blocks if b.name in ("readout_reset", "qubit_reset")]
+    per_run = 2 * sum(blocks) + sum(b.duration for b in schedule.timed.blocks if b.name == "leakage_removal")
+    bar = tqdm(total=per_run * sum(weight.values()), unit="state-ns", desc="stage check", disable=not progress,
+               bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} state-ns [{elapsed}<{remaining}]")
+    lock = threading.Lock()
+
+    def counter(lv):
+        def done(state_ns):
+            with lock:
+                bar.update(state_ns * weight[lv])
+        return done
+
     with ThreadPoolExecutor(max_workers=2) as pool:
-        jobs = [pool.submit(stage_checks, schedule, build_model(schedule.device, schedule.timed.qubit, lv), lv, backend)
-                for lv in (levels, check)]
+        jobs = [pool.submit(stage_checks, schedule, build_model(schedule.device, schedule.timed.qubit, lv), lv, backend,
+                            counter(lv)) for lv in (levels, check)]
         base, more = (_stage_figures(job.result()[0]) for job in jobs)
+    bar.close()
     figures = {k: (base[k], more[k], more[k] - base[k]) for k in base}
     worst = max((abs(v[2]) for v in figures.values()), default=0.0)
     warning = None
