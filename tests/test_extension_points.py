@@ -228,6 +228,7 @@ def test_installed_stage_plugins_behave_as_documented(tmp_path, plugin, rc, expe
     qubit_reset runs directly after gap2; an unknown kind and a cycle are refused with exit 2, one
     error naming the plugin (distribution and version), no traceback and no output file."""
     site = _site_with(tmp_path, plugin, "demol_compiler.plugins", f"probe_ext = {plugin}")
+    shutil.copy(HERE / "extensions" / "probe_stage.py", site / "probe_stage.py")
     out = tmp_path / "s.h5"
     r = _demol("compile", "paper", "--qubit", "q0", "--out", out, site=site)
     assert r.returncode == rc, r.stderr

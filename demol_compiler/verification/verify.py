@@ -170,16 +170,21 @@ def _stage1_transitions(stage1, block) -> dict[str, float]:
 def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None = None, done=None):
     """(stages report, Stage I result, all stage results): each stage alone on its block.
     done(state_ns): called after each run with its states x window (ns), for a progress bar."""
-    done = done or (lambda state_ns: None)
     stages: dict[str, dict] = {}
     runs = []
+
+    def run(initial, block, observe_every=None):
+        result = simulate_schedule(schedule, initial, levels=levels, t_start=block.start, t_stop=block.stop,
+                                   observe_every=observe_every, progress=False, backend=backend)
+        runs.append(result)
+        if done is not None:
+            done(len(initial) * block.duration)
+        return result
+
     stage1 = None
     b1 = _block(schedule, "readout_reset")
     if b1 is not None:
-        stage1 = simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b1.start, t_stop=b1.stop,
-                                   observe_every=STAGE_I_OBSERVE, progress=False, backend=backend)
-        runs.append(stage1)
-        done(2 * b1.duration)
+        stage1 = run(("g", "e"), b1, STAGE_I_OBSERVE)
         rho = stage1.final_rho
         idx = {"g": 0, "e": model.n_r}
         alpha = stage1.alpha_re + 1j * stage1.alpha_im
@@ -196,19 +201,12 @@ def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None =
         }
     b2 = _block(schedule, "leakage_removal")
     if b2 is not None:
-        leaked = superposition(model, [(2, n, p) for n, p in enumerate(RESIDUAL_F)])
-        s2 = simulate_schedule(schedule, [leaked], levels=levels, t_start=b2.start, t_stop=b2.stop,
-                               observe_every=None, progress=False, backend=backend)
-        runs.append(s2)
-        done(b2.duration)
+        s2 = run([superposition(model, [(2, n, p) for n, p in enumerate(RESIDUAL_F)])], b2)
         pops = s2.populations[0, -1]
         stages["leakage_removal"] = {"fidelity": float(pops[0] + pops[1]), "initial_photon_populations": list(RESIDUAL_F)}
     b3 = _block(schedule, "qubit_reset")
     if b3 is not None:
-        s3 = simulate_schedule(schedule, ("g", "e"), levels=levels, t_start=b3.start, t_stop=b3.stop,
-                               observe_every=None, progress=False, backend=backend)
-        runs.append(s3)
-        done(2 * b3.duration)
+        s3 = run(("g", "e"), b3)
         stages["qubit_reset"] = {s: float(s3.populations[k, -1, 0]) for k, s in enumerate(("g", "e"))}
     return stages, stage1, runs
 
