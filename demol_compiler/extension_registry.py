@@ -16,8 +16,9 @@ T = TypeVar("T")
 
 
 class ExtensionRegistry(Generic[T]):
-    """Members by name, in registration order (built-ins first). `check(member, members, source)`
-    raises PluginError when `member` may not join `members` (a name or suffix clash, ...)."""
+    """Members by name, in registration order (built-ins first). A name already taken is refused
+    here (name_of must tolerate any object); `check(member, members, source)` raises PluginError for anything else that keeps
+    `member` out (a bad type, a suffix clash, ...)."""
 
     def __init__(self, group: str, what: str, name_of: Callable[[T], str],
                  check: Callable[[T, dict[str, T], str], None], builtins: Callable[[], list[T]]):
@@ -44,8 +45,11 @@ class ExtensionRegistry(Generic[T]):
     def register(self, member: T, *, source: str = "register") -> None:
         members = self._ensure()
         with self._lock:
+            name = self._name_of(member)
+            if name in members:
+                raise PluginError(f"{source}: a {self.what} named {name!r} is already registered")
             self._check(member, members, source)
-            members[self._name_of(member)] = member
+            members[name] = member
 
     def unregister(self, name: str) -> None:
         """Remove a member registered at run time (tests); built-ins stay."""

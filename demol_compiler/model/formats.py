@@ -54,8 +54,6 @@ def _check(fmt: ScheduleFormat, formats: dict[str, ScheduleFormat], source: str)
     if not fmt.name or not fmt.suffixes or not all(s.startswith(".") and s == s.lower() for s in fmt.suffixes):
         raise PluginError(f"{source}: format {fmt.name!r} needs a name and lower-case suffixes like '.npz' "
                           f"(got {fmt.suffixes!r})")
-    if fmt.name in formats:
-        raise PluginError(f"{source}: a schedule format named {fmt.name!r} is already registered")
     for other in formats.values():
         clash = set(fmt.suffixes) & set(other.suffixes)
         if clash:
@@ -70,8 +68,8 @@ def _builtins() -> list[ScheduleFormat]:
     return [HDF5_FORMAT, JSON_FORMAT]  # HDF5 first: its sniffer checks a binary signature
 
 
-_registry: ExtensionRegistry[ScheduleFormat] = ExtensionRegistry(ENTRY_POINT_GROUP, "format", lambda f: f.name,
-                                                                  _check, _builtins)
+_registry: ExtensionRegistry[ScheduleFormat] = ExtensionRegistry(
+    ENTRY_POINT_GROUP, "schedule format", lambda f: getattr(f, "name", None), _check, _builtins)
 
 
 def register_format(fmt: ScheduleFormat, *, source: str = "register_format") -> None:
@@ -91,11 +89,10 @@ def registered_formats() -> list[ScheduleFormat]:
 
 def get_format(name: str) -> ScheduleFormat:
     """The format registered as `name` (ScheduleFileError listing the names if none)."""
-    formats = registered_formats()
-    for fmt in formats:
-        if fmt.name == name:
-            return fmt
-    raise ScheduleFileError(f"unknown schedule format {name!r}; known: {', '.join(f.name for f in formats)}")
+    formats = _registry.members()
+    if name not in formats:
+        raise ScheduleFileError(f"unknown schedule format {name!r}; known: {', '.join(formats)}")
+    return formats[name]
 
 
 def format_for_path(path: Path) -> ScheduleFormat:

@@ -45,11 +45,11 @@ def pack_pulses(items: Iterable[tuple[float, float, PulseEvent]]) -> np.ndarray:
     """Pack (start, duration, pulse) tuples into an (n, 9) float64 array (PACKED_FIELDS), or
     (n, 10) with the kind column when any envelope is not a flat-top erf."""
     items = list(items)
-    kinds = list(envelope_kinds())
     rows = [(start, duration, *p.envelope.packed(), TWO_PI * p.frequency, p.phase, p.drag) for start, duration, p in items]
     packed = np.asarray(rows, dtype=np.float64).reshape(-1, len(PACKED_FIELDS))
     if all(isinstance(p.envelope, FlatTopErf) for _, _, p in items):
         return packed
+    kinds = list(envelope_kinds())
     index = np.array([kinds.index(p.envelope.kind) for _, _, p in items], dtype=np.float64)
     return np.concatenate([packed, index[:, None]], axis=1)
 

@@ -210,12 +210,10 @@ def _check(backend, backends: dict, source: str) -> None:
         raise PluginError(f"{source}: a simulator backend needs a lower-case name other than 'auto' (got {name!r})")
     if not all(callable(getattr(backend, a, None)) for a in ("unavailable", "workers", "group")):
         raise PluginError(f"{source}: backend {name!r} must provide unavailable(), workers(batch) and group(job)")
-    if name in backends:
-        raise PluginError(f"{source}: a simulator backend named {name!r} is already registered")
 
 
 _BUILTINS = (JaxBackend(), NumbaBackend())
-_registry = ExtensionRegistry(ENTRY_POINT_GROUP, "backend", lambda b: b.name, _check, lambda: list(_BUILTINS))
+_registry = ExtensionRegistry(ENTRY_POINT_GROUP, "simulator backend", lambda b: getattr(b, "name", None), _check, lambda: list(_BUILTINS))
 
 
 def register_backend(backend: SimulatorBackend, *, source: str = "register_backend") -> None:

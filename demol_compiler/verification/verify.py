@@ -98,8 +98,7 @@ def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: 
     runner.advance(rho, times, zeros, zeros, threads=1)
     step = (time.perf_counter() - t0) / 16
     blocks = {b.name: b.duration for b in schedule.timed.blocks}
-    state_ns = len(FULL_INITIAL) * schedule.duration + 2 * blocks.get("readout_reset", 0.0) \
-        + blocks.get("leakage_removal", 0.0) + 2 * blocks.get("qubit_reset", 0.0)
+    state_ns = len(FULL_INITIAL) * schedule.duration + stage_checks_state_ns(schedule)
     check = truncation_check_levels(levels)
     state_ns += len(FULL_INITIAL) * schedule.duration * (check[0] * check[1] / model.dim) ** 2
     sse_steps = shots * (1 + extra_etas) * blocks.get("readout_reset", 0.0) / READOUT_MAX_DT
@@ -165,6 +164,15 @@ def _stage1_transitions(stage1, block) -> dict[str, float]:
     if any(p.label == "shelve_ef" for p in block.pulses):
         out["e_left_in_e"] = float(pe[1])
     return out
+
+
+#: The stage-alone runs of `stage_checks`: block name -> the initial states it runs from.
+STAGE_CHECK_STATES = {"readout_reset": 2, "leakage_removal": 1, "qubit_reset": 2}
+
+
+def stage_checks_state_ns(schedule: SampledSchedule) -> float:
+    """Work of `stage_checks` in state-ns: each stage's window times the states it runs from."""
+    return sum(STAGE_CHECK_STATES.get(b.name, 0) * b.duration for b in schedule.timed.blocks)
 
 
 def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None = None, done=None):
@@ -240,9 +248,8 @@ def stage_truncation_check(schedule: SampledSchedule, levels: tuple[int, int] | 
     levels = verify_levels(schedule, levels, fast=False)
     check = (levels[0] + 1, levels[1])
     weight = {levels: 1.0, check: (check[0] / levels[0]) ** 2}  # a step costs ~ D^2
-    blocks = [b.duration for b in schedule.timed.blocks if b.name in ("readout_reset", "qubit_reset")]
-    per_run = 2 * sum(blocks) + sum(b.duration for b in schedule.timed.blocks if b.name == "leakage_removal")
-    bar = tqdm(total=per_run * sum(weight.values()), unit="state-ns", desc="stage check", disable=not progress,
+    bar = tqdm(total=stage_checks_state_ns(schedule) * sum(weight.values()), unit="state-ns", desc="stage check",
+               disable=not progress,
                bar_format="{l_bar}{bar}| {n:.0f}/{total:.0f} state-ns [{elapsed}<{remaining}]")
     lock = threading.Lock()
 
