@@ -57,7 +57,8 @@ class _Kernels:
         self.stages = np.zeros((SEGMENT_STEPS, self.n_st, d, d), c)
         self.ks = np.zeros((self.n_st, d, d), c)
         self.lam = np.zeros((self.n_st, d, d), c)
-        self.kbar, self.m, self.u = (np.zeros((d, d), c) for _ in range(3))
+        self.kbar, self.m = (np.zeros((d, d), c) for _ in range(2))
+        self.u = np.zeros((2, d, d))  # real and imaginary parts (`fused._u_rows`)
         self.cvec = np.zeros(nq + nr - 2, c)
         self.c_dn = np.zeros((nq, d), c)
 

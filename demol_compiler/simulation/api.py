@@ -39,22 +39,25 @@ def _as_pair(drives) -> tuple[Any, Any]:
     return q, r
 
 
-def fastest_frequency(model: LindbladModel, drives=None) -> float:
+def fastest_frequency(model: LindbladModel, drives=None, window: tuple[float, float] | None = None) -> float:
     """Largest angular frequency (rad/ns) of any phase in the interaction-picture H_I(t):
-    the counter-rotating coupling w_01 + w_r and each drive carrier plus its mode's frequency."""
+    the counter-rotating coupling w_01 + w_r and each drive carrier plus its mode's frequency;
+    window (t0, t1) ns: only the drive content played inside it (`max_drive_frequency`)."""
     dq, dr = _as_pair(drives)
     w_q_max = float(np.max(np.abs(model.transmon_transitions())))
     candidates = [w_q_max + model.omega_r]
     if dq is not None:
-        candidates.append(max_drive_frequency(dq) + w_q_max)
+        candidates.append(max_drive_frequency(dq, window) + w_q_max)
     if dr is not None:
-        candidates.append(max_drive_frequency(dr) + model.omega_r)
+        candidates.append(max_drive_frequency(dr, window) + model.omega_r)
     return max(candidates)
 
 
-def default_dt(model: LindbladModel, drives=None, phase: float = DT_PHASE) -> float:
-    """The default step (ns): `phase` radians of the fastest interaction-picture phase."""
-    return phase / fastest_frequency(model, drives)
+def default_dt(model: LindbladModel, drives=None, phase: float = DT_PHASE,
+               window: tuple[float, float] | None = None) -> float:
+    """The default step (ns): `phase` radians of the fastest interaction-picture phase (of the
+    drive content inside `window`, ns, when given)."""
+    return phase / fastest_frequency(model, drives, window)
 
 
 def trace_distance(rho_a: np.ndarray, rho_b: np.ndarray) -> float:
@@ -74,9 +77,10 @@ def _chunk_size(n: int, progress: bool) -> int:
     return 1
 
 
-def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, progress, bq, br, backend="jax"):
+def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, progress, bq, br, backend="jax",
+         bar=None):
     """Integrate a batch of states on the registered `backend`; on CPU, states run concurrently
-    in threads (its `workers`)."""
+    in threads (its `workers`). bar: a caller's tqdm bar (state-ns) to advance instead of a new one."""
     from .backends import BatchJob, get_backend
 
     impl = get_backend(backend)
@@ -84,8 +88,9 @@ def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, prog
     workers = impl.workers(batch)
     groups = [slice(b, b + 1) for b in range(batch)] if workers > 1 else [slice(0, batch)]
     chunk = _chunk_size(n_obs, progress)
-    bar, lock = None, threading.Lock()
-    if progress and n_obs > 1:
+    own_bar = bar is None
+    lock = threading.Lock()
+    if own_bar and progress and n_obs > 1:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=batch * n_obs * steps_per_obs * dt, unit="state-ns", desc=f"lindblad ({backend})",
@@ -105,7 +110,7 @@ def _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt, with_error, prog
             results = list(pool.map(run_group, groups))
     else:
         results = [run_group(groups[0])]
-    if bar is not None:
+    if own_bar and bar is not None:
         bar.close()
     rho = np.concatenate([r[0] for r in results], axis=0)
     if not np.all(np.isfinite(rho)):
@@ -127,6 +132,7 @@ def simulate(
     error_estimate: bool | str = True,
     progress: bool = True,
     backend: str | None = None,
+    bar=None,
 ) -> SimulationResult:
     """Integrate the lab-frame Lindblad equation from t = 0 to `t_stop` (ns).
 
@@ -134,7 +140,8 @@ def simulate(
         (rad/ns, ns; a leading axis (B, n, 9) batches parameter sets), a PiecewiseDrive, or None.
     initial: a label ('g', 'e', 'e+0.1f', ...), an array, or a list of them (a batch).
     dt: step (ns), rounded down so that every observation interval holds a whole number of
-        steps; default `default_dt` (1 rad of the fastest interaction-picture phase).
+        steps; default `default_dt` (DT_PHASE rad of the fastest interaction-picture phase of
+        what the drives play in [0, t_stop]).
     observe_every: spacing (ns) of the observation times (rounded to divide t_stop); None
         observes only t = 0 and t_stop.
     error_estimate: True (embedded 6th-order local errors summed, Frobenius norm), 'halving'
@@ -142,6 +149,7 @@ def simulate(
     progress: show a tqdm bar (chunked integration) for runs with several observation times.
     backend: 'jax', 'numba' or 'auto' (None: $DEMOL_SIM_BACKEND, else 'auto'); see `backends`.
         Both integrate the same equations on the same time grid and agree to round-off.
+    bar: a tqdm bar (unit state-ns) of the caller's to advance instead of showing a new one.
     """
     t0 = time.perf_counter()
     from .backends import resolve_backend
@@ -174,13 +182,13 @@ def simulate(
     rho0 = rho0.reshape(batch, model.n_q, model.n_r, model.n_q, model.n_r)
 
     n_obs = 1 if observe_every is None else max(1, int(round(t_stop / observe_every)))
-    dt_max = default_dt(model, (dq, dr)) if dt is None else float(dt)
+    dt_max = default_dt(model, (dq, dr), window=(0.0, float(t_stop))) if dt is None else float(dt)
     steps_per_obs = max(1, math.ceil(t_stop / n_obs / dt_max - 1e-9))
     dt_used = t_stop / (n_obs * steps_per_obs)
     with_err = error_estimate is True or error_estimate == "embedded"
 
     rho_i, err, obs = _run(model, kq, pq, kr, pr, rho0, n_obs, steps_per_obs, dt_used, with_err, progress, bq, br,
-                            backend)
+                            backend, bar)
     d = model.dim
     final_i = rho_i.reshape(batch, d, d)
     method = "embedded" if with_err else "none"

@@ -75,24 +75,37 @@ def split_drive(drive: Any) -> tuple[DriveKind, Any]:
 CONTENT_FLOOR = 1e-3
 
 
-def max_drive_frequency(drive: Any) -> float:
+def max_drive_frequency(drive: Any, window: tuple[float, float] | None = None) -> float:
     """Largest carrier angular frequency (rad/ns) a drive contains: the packed tones' omega; for a
     bandlimited piecewise drive, the largest |w_LO + 2 pi f| over the baseband frequencies f of its
     I/Q whose amplitude exceeds CONTENT_FLOOR of the peak (its fine-grid spectrum), never more than
-    LO + half the sample-rate band; for a zero-order hold, LO + the hold rate's Nyquist band."""
+    LO + half the sample-rate band; for a zero-order hold, LO + the hold rate's Nyquist band.
+    window (t0, t1) ns: only what the drive plays inside it. A piecewise line whose I/Q there stays
+    below CONTENT_FLOOR of the line's peak is silent in the window (0); otherwise the rule above
+    runs on the window's own samples. Packed tones ignore the window (all of them count)."""
     if drive is None:
         return 0.0
     if isinstance(drive, DriveSum):
-        return max(max_drive_frequency(part) for part in drive.parts)
+        return max(max_drive_frequency(part, window) for part in drive.parts)
     if isinstance(drive, PiecewiseDrive):
-        if not (np.any(drive.coeff_i) or np.any(drive.coeff_q)):
+        ci, cq = drive.coeff_i, drive.coeff_q
+        if window is not None:
+            n = ci.shape[0]
+            lo = min(n, max(0, int(np.floor((window[0] - drive.t_start) / drive.h))))
+            hi = min(n, max(0, int(np.ceil((window[1] - drive.t_start) / drive.h))))
+            peak = np.max(np.abs(ci[:, 0] + 1j * cq[:, 0])) if n else 0.0
+            inside = np.abs(ci[lo:hi, 0] + 1j * cq[lo:hi, 0])
+            if inside.size == 0 or not inside.max() > CONTENT_FLOOR * peak:
+                return 0.0
+            ci, cq = ci[lo:hi], cq[lo:hi]
+        if not (np.any(ci) or np.any(cq)):
             return 0.0  # a silent line
-        staircase = not (np.any(drive.coeff_i[:, 1:]) or np.any(drive.coeff_q[:, 1:]))
+        staircase = not (np.any(ci[:, 1:]) or np.any(cq[:, 1:]))
         if staircase:  # no band limit: the hold rate's Nyquist band pi / h
             return abs(drive.lo_omega) + np.pi / drive.h
         # bandlimited rule: fine grid h = 1 / (16 f_s), IQ band |f| <= f_s / 2 = 1 / (32 h)
         band = np.pi / (16.0 * drive.h)
-        z = drive.coeff_i[:, 0] + 1j * drive.coeff_q[:, 0]
+        z = ci[:, 0] + 1j * cq[:, 0]
         amplitude = np.abs(np.fft.fft(z))
         omega = 2.0 * np.pi * np.fft.fftfreq(z.size, d=drive.h)
         present = (amplitude > CONTENT_FLOOR * amplitude.max()) & (np.abs(omega) <= band)

@@ -135,7 +135,9 @@ def _stage_coefficients(t, cvec, c_dn, nq, nr, sq, sr, w_tr, consts):
 
 @nb.njit(**_JIT)
 def _u_rows(rho, u, lo, hi, cvec, nq, nr):
-    """Rows [lo, hi) of u = X_q(t) rho."""
+    """Rows [lo, hi) of u = X_q(t) rho, stored split: u[0] its real part, u[1] its imaginary
+    part (real arrays let the m pass below vectorise; measured 13 + 28 us against 20 + 40 us per
+    right-hand side at 5 x 25, one thread)."""
     d = nq * nr
     for a in range(lo, hi):
         q = a // nr
@@ -143,16 +145,20 @@ def _u_rows(rho, u, lo, hi, cvec, nq, nr):
         up_c = np.conj(cvec[q - 1]) if q > 0 else 0j
         ia = a + nr if q < nq - 1 else a
         ib = a - nr if q > 0 else a
+        lr, li, pr, pi = lo_c.real, lo_c.imag, up_c.real, up_c.imag
         for k in range(d):
-            u[a, k] = lo_c * rho[ia, k] + up_c * rho[ib, k]
+            x = rho[ia, k]
+            y = rho[ib, k]
+            u[0, a, k] = lr * x.real - li * x.imag + pr * y.real - pi * y.imag
+            u[1, a, k] = lr * x.imag + li * x.real + pr * y.imag + pi * y.real
 
 
 @nb.njit(**_JIT)
 def _m_rows(rho, u, m, lo, hi, omega_q, omega_r, cvec, nq, nr, g):
     """Rows [lo, hi) of m = -i H_I rho = -i [X_r(t) (g u + omega_r rho) + omega_q u]; reads u
-    rows lo - 1 .. hi."""
+    rows lo - 1 .. hi (u split into real and imaginary parts, `_u_rows`)."""
     d = nq * nr
-    mq = -1j * omega_q
+    ur, ui = u[0], u[1]
     for a in range(lo, hi):
         r = a % nr
         lo_c = cvec[nq - 1 + r] if r < nr - 1 else 0j
@@ -161,35 +167,49 @@ def _m_rows(rho, u, m, lo, hi, omega_q, omega_r, cvec, nq, nr, g):
         ib = a - 1 if r > 0 else a
         glo, gup = -1j * g * lo_c, -1j * g * up_c
         olo, oup = -1j * omega_r * lo_c, -1j * omega_r * up_c
+        glr, gli, gpr, gpi = glo.real, glo.imag, gup.real, gup.imag
+        olr, oli, opr, opi = olo.real, olo.imag, oup.real, oup.imag
         for k in range(d):
-            m[a, k] = mq * u[a, k] + glo * u[ia, k] + olo * rho[ia, k] + gup * u[ib, k] + oup * rho[ib, k]
+            x = rho[ia, k]
+            y = rho[ib, k]
+            re = (omega_q * ui[a, k] + glr * ur[ia, k] - gli * ui[ia, k] + olr * x.real - oli * x.imag
+                  + gpr * ur[ib, k] - gpi * ui[ib, k] + opr * y.real - opi * y.imag)
+            im = (-omega_q * ur[a, k] + glr * ui[ia, k] + gli * ur[ia, k] + olr * x.imag + oli * x.real
+                  + gpr * ui[ib, k] + gpi * ur[ib, k] + opr * y.imag + opi * y.real)
+            m[a, k] = complex(re, im)
 
 
 @nb.njit(**_JIT)
 def _out_rows(rho, m, out, lo, hi, c_dn, w, nq, nr, consts, diag):
-    """Rows [lo, hi) of out = m + m^dag + diag o rho (anti-commutators, dephasing) + jumps.
+    """Rows [lo, hi) of out = m + m^dag + diag o rho (anti-commutators, dephasing) + jumps, in one
+    pass per row (the four jump terms as separate passes cost 52 us more than this at 5 x 25).
     w[k] = sqrt(r + 1) for the resonator level r = k % N_r < N_r - 1, else 0."""
     kq_dn, kq_up, kr_dn, kr_up = consts[3], consts[4], consts[5], consts[6]
     d = nq * nr
     up_ratio = kq_up / kq_dn if kq_dn != 0.0 else 0.0
     for a in range(lo, hi):
-        for k in range(d):
-            out[a, k] = m[a, k] + np.conj(m[k, a]) + diag[a, k] * rho[a, k]
         i = a // nr
-        if kq_dn != 0.0 and i < nq - 1:  # a_q rho a_q^dag
-            for k in range(d - nr):
-                out[a, k] += c_dn[i, k] * rho[a + nr, k + nr]
-        if up_ratio != 0.0 and i > 0:  # a_q^dag rho a_q
-            for k in range(d - nr):
-                out[a, k + nr] += up_ratio * np.conj(c_dn[i - 1, k]) * rho[a - nr, k]
-        if kr_dn != 0.0 and a < d - 1 and w[a] != 0.0:  # a_r rho a_r^dag
-            ca = kr_dn * w[a]
-            for k in range(d - 1):
-                out[a, k] += (ca * w[k]) * rho[a + 1, k + 1]
-        if kr_up != 0.0 and a > 0 and w[a - 1] != 0.0:  # a_r^dag rho a_r
-            cb = kr_up * w[a - 1]
-            for k in range(d - 1):
-                out[a, k + 1] += (cb * w[k]) * rho[a - 1, k]
+        down_q = kq_dn != 0.0 and i < nq - 1  # a_q rho a_q^dag: row a + N_r, column k + N_r
+        up_q = up_ratio != 0.0 and i > 0  # a_q^dag rho a_q: row a - N_r, column k - N_r
+        ia = a + nr if down_q else a
+        ib = a - nr if up_q else a
+        i_up = i - 1 if i > 0 else 0
+        s_up = up_ratio if up_q else 0.0
+        ca = kr_dn * w[a] if a < d - 1 else 0.0  # a_r rho a_r^dag: row a + 1, column k + 1
+        cb = kr_up * w[a - 1] if a > 0 else 0.0  # a_r^dag rho a_r: row a - 1, column k - 1
+        i1 = a + 1 if a < d - 1 else a
+        i0 = a - 1 if a > 0 else a
+        for k in range(d):
+            x = m[a, k] + np.conj(m[k, a]) + diag[a, k] * rho[a, k]
+            if down_q and k < d - nr:
+                x += c_dn[i, k] * rho[ia, k + nr]
+            if up_q and k >= nr:
+                x += s_up * np.conj(c_dn[i_up, k - nr]) * rho[ib, k - nr]
+            if k < d - 1:
+                x += (ca * w[k]) * rho[i1, k + 1]
+            if k > 0:
+                x += (cb * w[k - 1]) * rho[i0, k - 1]
+            out[a, k] = x
 
 
 @nb.njit(**_JIT)
@@ -217,7 +237,7 @@ def interval(tid, nthreads, sync, y, times, dt, omega_q, omega_r, a_mat, b_vec, 
     m (D, D), err_sq (nthreads, steps): this thread's part of the squared Frobenius norm of each
     step's embedded error estimate (divided by dt^2), on the steps whose global index
     first_step + s is divisible by err_stride (0 on the others, whose error stage is skipped).
-    Private: u (D, D), cvec, c_dn. Returns False if the team was aborted (sync[ABORT])."""
+    Private: u (2, D, D) real, cvec, c_dn. Returns False if the team was aborted (sync[ABORT])."""
     d = nq * nr
     lo = (d * tid) // nthreads
     hi = (d * (tid + 1)) // nthreads

@@ -120,8 +120,8 @@ class NumbaRunner:
         self.ks = np.zeros((self.n_st, d, d), np.complex128)
         self.yi2 = np.zeros((2 if self.threads > 1 else 1, d, d), np.complex128)
         self.m = np.zeros((d, d), np.complex128)
-        # private to each thread: u, cvec, c_dn
-        self.private = [(np.zeros((d, d), np.complex128), np.zeros(nq + nr - 2, np.complex128),
+        # private to each thread: u (real and imaginary parts, `fused._u_rows`), cvec, c_dn
+        self.private = [(np.zeros((2, d, d)), np.zeros(nq + nr - 2, np.complex128),
                          np.zeros((nq, d), np.complex128)) for _ in range(self.threads)]
         self._pool = None
         if self.threads > 1:

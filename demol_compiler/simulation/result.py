@@ -5,16 +5,18 @@ times (T,) ns; populations (B, T, N_q); photon_number (B, T); photon_distributio
 (B, T, N_r); alpha_re / alpha_im (B, T): <a_r> in the frame rotating at the bare resonator
 frequency, <a_r>_lab e^{i w_r t}; final_rho (B, D, D) lab frame; reduced_qubit_rho
 (B, N_q, N_q) lab frame, = Tr_r final_rho; integration_error (B,) or None; wall_time (s).
+A result chained from consecutive runs (`chain_results`, e.g. a schedule block by block) also
+lists each run's (start, stop, dt) in `steps` and keeps the runs in `parts`.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
-__all__ = ["SimulationResult", "observables_numpy"]
+__all__ = ["SimulationResult", "observables_numpy", "chain_results"]
 
 
 def _complex_json(a: np.ndarray) -> dict[str, Any]:
@@ -40,6 +42,17 @@ class SimulationResult:
     labels: list[str] = field(default_factory=list)
     error_method: str = "none"
     backend: str = "jax"
+    steps: list[tuple[float, float, float]] = field(default_factory=list)
+    parts: list["SimulationResult"] = field(default_factory=list, repr=False)
+
+    def select(self, states) -> "SimulationResult":
+        """The same result for the states at batch indices `states` only."""
+        idx = np.asarray(states, dtype=int)
+        pick = {name: getattr(self, name)[idx] for name in ("populations", "photon_number", "photon_distribution",
+                                                             "alpha_re", "alpha_im", "final_rho", "reduced_qubit_rho")}
+        return replace(self, **pick, labels=[self.labels[k] for k in idx] if self.labels else [],
+                       integration_error=None if self.integration_error is None else self.integration_error[idx],
+                       parts=[p.select(idx) for p in self.parts])
 
     def to_dict(self, include_final_rho: bool = False) -> dict[str, Any]:
         """Plain JSON-able data (lists, floats, strings); complex matrices as {'re', 'im'}.
@@ -62,6 +75,8 @@ class SimulationResult:
             "wall_time_s": float(self.wall_time),
             "backend": self.backend,
         }
+        if self.steps:
+            out["steps_ns"] = [{"start": a, "stop": b, "dt": h} for a, b, h in self.steps]
         if include_final_rho:
             out["final_rho"] = _complex_json(np.asarray(self.final_rho))
         return out
@@ -81,3 +96,31 @@ def observables_numpy(model, rho: np.ndarray) -> dict[str, np.ndarray]:
         "photon_number": dist @ np.arange(model.n_r),
         "alpha": alpha,
     }
+
+
+def chain_results(parts: list[SimulationResult], starts: list[float], omega_r: float) -> SimulationResult:
+    """One result of consecutive runs of the same states, run k starting from run k-1's final
+    state on a clock shifted by starts[k] - starts[0] (ns): times measured from starts[0], each run's
+    first observation (its predecessor's last) dropped, <a_r> brought to the common frame
+    (x e^{i w_r shift}, omega_r rad/ns), errors and wall times summed; dt is the smallest step of
+    the runs, `steps` lists every run's (start, stop, dt) in ns and `parts` keeps the runs."""
+    first = parts[0]
+    keep = [slice(None)] + [slice(1, None)] * (len(parts) - 1)
+    shift = [s - starts[0] for s in starts]
+    times = np.concatenate([p.times[k] + d for p, k, d in zip(parts, keep, shift)])
+
+    def cat(name):
+        return np.concatenate([getattr(p, name)[:, k] for p, k in zip(parts, keep)], axis=1)
+
+    alpha = np.concatenate([(p.alpha_re + 1j * p.alpha_im)[:, k] * np.exp(1j * omega_r * d)
+                            for p, k, d in zip(parts, keep, shift)], axis=1)
+    errors = [p.integration_error for p in parts]
+    last = parts[-1]
+    return SimulationResult(
+        times=times, populations=cat("populations"), photon_number=cat("photon_number"),
+        photon_distribution=cat("photon_distribution"), alpha_re=alpha.real, alpha_im=alpha.imag,
+        final_rho=last.final_rho, reduced_qubit_rho=last.reduced_qubit_rho,
+        integration_error=None if any(e is None for e in errors) else np.sum(errors, axis=0),
+        wall_time=float(sum(p.wall_time for p in parts)), dt=min(p.dt for p in parts), levels=first.levels,
+        labels=list(first.labels), error_method=first.error_method, backend=first.backend,
+        steps=[(s, s + float(p.times[-1]), p.dt) for s, p in zip(starts, parts)], parts=list(parts))

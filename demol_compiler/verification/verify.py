@@ -61,7 +61,8 @@ def truncation_check_levels(levels: tuple[int, int]) -> tuple[int, int]:
 
 
 OBSERVE_EVERY = 1.0  # ns, also the default of `demol simulate`
-STAGE_I_OBSERVE = 0.25  # ns
+STAGE_I_OBSERVE = 0.25  # ns, Stage I run alone
+STAGE_I_PER_NS = 4  # at least this many observations per ns of Stage I in the full run
 
 
 #: Cost of one SME trajectory step relative to one Lindblad step at the same truncation (fused
@@ -87,7 +88,8 @@ def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: 
     if resolve_backend(backend) != "numba":
         return None
     model = build_model(schedule.device, schedule.timed.qubit, levels)
-    dt = default_dt(model, drives_from_schedule(schedule))
+    drives = drives_from_schedule(schedule)
+    dt = default_dt(model, drives)
     runner = NumbaRunner(model, dt, True, 1)
     rho = np.zeros((model.dim, model.dim), np.complex128)
     rho[0, 0] = 1.0
@@ -97,12 +99,20 @@ def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: 
     t0 = time.perf_counter()
     runner.advance(rho, times, zeros, zeros, threads=1)
     step = (time.perf_counter() - t0) / 16
-    blocks = {b.name: b.duration for b in schedule.timed.blocks}
-    state_ns = len(FULL_INITIAL) * schedule.duration + stage_checks_state_ns(schedule)
     check = truncation_check_levels(levels)
-    state_ns += len(FULL_INITIAL) * schedule.duration * (check[0] * check[1] / model.dim) ** 2
+    check_model = build_model(schedule.device, schedule.timed.qubit, check)
+
+    def steps(m, t0, t1):  # steps of a block-by-block run over [t0, t1] (ns)
+        return sum((b - a) / default_dt(m, drives, window=(a, b)) for a, b, _ in schedule_segments(schedule, t0, t1))
+
+    lindblad = len(FULL_INITIAL) * steps(model, 0.0, schedule.duration)
+    for block in schedule.timed.blocks:
+        if block.name != "readout_reset":  # Stage I alone comes from the full run
+            lindblad += STAGE_CHECK_STATES.get(block.name, 0) * steps(model, block.start, block.stop)
+    lindblad += len(FULL_INITIAL) * steps(check_model, 0.0, schedule.duration) * (check_model.dim / model.dim) ** 2
+    blocks = {b.name: b.duration for b in schedule.timed.blocks}
     sse_steps = shots * (1 + extra_etas) * blocks.get("readout_reset", 0.0) / READOUT_MAX_DT
-    work = state_ns / dt * step + sse_steps * step * SSE_STEP_RATIO * model.dim / 125.0
+    work = lindblad * step + sse_steps * step * SSE_STEP_RATIO * model.dim / 125.0
     return SHARING_OVERHEAD * work / max(1, core_budget())
 
 
@@ -117,23 +127,86 @@ class VerifyRun:
     figures: dict[str, Path] = field(default_factory=dict)
 
 
+def schedule_segments(schedule: SampledSchedule, t_start: float, t_stop: float) -> list[tuple[float, float, str]]:
+    """(start, stop, block name) of every block of the schedule that overlaps [t_start, t_stop]
+    (ns), clipped to it; a stretch no block covers is one segment named ''."""
+    edges = []
+    for block in schedule.timed.blocks:
+        a, b = max(t_start, float(block.start)), min(t_stop, float(block.stop))
+        if b - a > 1e-9:
+            edges.append((a, b, block.name))
+    out, t = [], t_start
+    for a, b, name in sorted(edges):
+        if a - t > 1e-9:
+            out.append((t, a, ""))
+        out.append((a, b, name))
+        t = b
+    if t_stop - t > 1e-9:
+        out.append((t, t_stop, ""))
+    return out
+
+
+def _shifted(drives: dict, t_shift: float) -> dict:
+    """The drives on a clock that starts at t_shift (ns), as one block of `simulate_schedule` runs."""
+    return {k: shift_drive(v, t_shift) if t_shift and v is not None else v for k, v in drives.items()}
+
+
+def block_observe_spacing(schedule: SampledSchedule, model, block, per_ns: int) -> float:
+    """An observation spacing (ns) for `block` of at least `per_ns` points per ns that keeps the
+    step `simulate_schedule` takes there at 1 ns spacing: 1/q ns, q the smallest divisor of its
+    steps per ns that is at least per_ns (so the block's numbers equal `demol simulate`'s)."""
+    from ..simulation import default_dt, drives_from_schedule
+
+    dt_max = default_dt(model, _shifted(drives_from_schedule(schedule), block.start), window=(0.0, block.duration))
+    n = max(1, math.ceil(1.0 / dt_max - 1e-9))
+    q = next((k for k in range(per_ns, n + 1) if n % k == 0), n)
+    return 1.0 / max(q, 1)
+
+
 def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_start: float = 0.0, t_stop=None,
                       observe_every: float | None = OBSERVE_EVERY, progress: bool = True, error_estimate=True,
-                      backend: str | None = None):
+                      backend: str | None = None, observe_blocks: dict[str, float] | None = None):
     """Simulate the played schedule from `initial` over [t_start, t_stop] (ns, default the
     whole schedule); the result's times are measured from t_start. Used by `demol simulate`.
+    The window runs block by block (`schedule_segments`), each block from the previous one's
+    final state with the default step of what it plays (`simulation.default_dt`): blocks
+    without the fastest tone take longer steps. observe_blocks: {block name: observation
+    spacing (ns)} instead of observe_every there (e.g. finer inside the readout).
     backend: the simulator backend (`simulation.backends`; None: the default)."""
     from ..simulation import build_model, drives_from_schedule, simulate
+    from ..simulation.result import chain_results
 
     model = build_model(schedule.device, schedule.timed.qubit, levels)
     drives = drives_from_schedule(schedule)
-    if t_start:
-        drives = {k: shift_drive(v, t_start) for k, v in drives.items()}
     stop = schedule.duration if t_stop is None else t_stop
     if not 0.0 <= t_start < stop <= schedule.duration + 1e-9:
         raise ValueError(f"simulation window [{t_start}, {stop}] ns is outside the schedule [0, {schedule.duration}] ns")
-    return simulate(model, drives, list(initial), stop - t_start, observe_every=observe_every,
-                    error_estimate=error_estimate, progress=progress, backend=backend)
+    segments = schedule_segments(schedule, float(t_start), float(stop))
+    observe_blocks = observe_blocks or {}
+    states = list(initial) if not isinstance(initial, (str, np.ndarray)) else [initial]
+    bar = None
+    if progress and observe_every is not None:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=len(states) * (stop - t_start), unit="state-ns", desc="lindblad", leave=False,
+                   bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} state-ns [{elapsed}<{remaining}]")
+    parts, starts = [], []
+    try:
+        for a, b, name in segments:
+            shifted = _shifted(drives, a)
+            every = observe_blocks.get(name, observe_every)
+            if every is None and len(segments) > 1:
+                every = b - a  # the segment's end only
+            parts.append(simulate(model, shifted, states, b - a, observe_every=every, error_estimate=error_estimate,
+                                  progress=bar is not None, backend=backend, bar=bar))
+            starts.append(a)
+            states = parts[-1].final_rho
+    finally:
+        if bar is not None:
+            bar.close()
+    if len(parts) == 1:
+        return parts[0]
+    return chain_results(parts, starts, model.omega_r)
 
 
 def _block(schedule: SampledSchedule, name: str):
@@ -175,9 +248,31 @@ def stage_checks_state_ns(schedule: SampledSchedule) -> float:
     return sum(STAGE_CHECK_STATES.get(b.name, 0) * b.duration for b in schedule.timed.blocks)
 
 
-def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None = None, done=None):
+def stage1_report(stage1, model, block) -> dict:
+    """The readout_reset part of the stages report from Stage I run alone from |g,0>, |e,0>."""
+    rho = stage1.final_rho
+    idx = {"g": 0, "e": model.n_r}
+    alpha = stage1.alpha_re + 1j * stage1.alpha_im
+    separation = np.abs(alpha[0] - alpha[1])
+    pairs = tuple(enumerate(("g", "e")))
+    return {
+        "resonator_reset_fidelity": {s: float(math.sqrt(max(stage1.photon_distribution[k, -1, 0], 0.0))) for k, s in pairs},
+        "root_fidelity_to_s0": {s: float(math.sqrt(max(rho[k, idx[s], idx[s]].real, 0.0))) for k, s in pairs},
+        "max_iq_separation": float(separation.max()),
+        "t_max_separation_ns": float(stage1.times[int(separation.argmax())]),
+        "final_photon_number": {s: float(stage1.photon_number[k, -1]) for k, s in pairs},
+        "final_pointer_amplitude": {s: float(abs(alpha[k, -1])) for k, s in pairs},
+        "transmon_populations": {s: [float(x) for x in stage1.populations[k, -1, :3]] for k, s in pairs},
+        "transitions": _stage1_transitions(stage1, block),
+    }
+
+
+def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None = None, done=None,
+                 with_stage1: bool = True):
     """(stages report, Stage I result, all stage results): each stage alone on its block.
-    done(state_ns): called after each run with its states x window (ns), for a progress bar."""
+    done(state_ns): called after each run with its states x window (ns), for a progress bar.
+    with_stage1=False leaves Stage I out (`verify_schedule` takes it from the full run's first
+    block, which is the same run); the Stage I result is then None."""
     stages: dict[str, dict] = {}
     runs = []
 
@@ -191,22 +286,9 @@ def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None =
 
     stage1 = None
     b1 = _block(schedule, "readout_reset")
-    if b1 is not None:
+    if b1 is not None and with_stage1:
         stage1 = run(("g", "e"), b1, STAGE_I_OBSERVE)
-        rho = stage1.final_rho
-        idx = {"g": 0, "e": model.n_r}
-        alpha = stage1.alpha_re + 1j * stage1.alpha_im
-        separation = np.abs(alpha[0] - alpha[1])
-        stages["readout_reset"] = {
-            "resonator_reset_fidelity": {s: float(math.sqrt(max(stage1.photon_distribution[k, -1, 0], 0.0))) for k, s in enumerate(("g", "e"))},
-            "root_fidelity_to_s0": {s: float(math.sqrt(max(rho[k, idx[s], idx[s]].real, 0.0))) for k, s in enumerate(("g", "e"))},
-            "max_iq_separation": float(separation.max()),
-            "t_max_separation_ns": float(stage1.times[int(separation.argmax())]),
-            "final_photon_number": {s: float(stage1.photon_number[k, -1]) for k, s in enumerate(("g", "e"))},
-            "final_pointer_amplitude": {s: float(abs(alpha[k, -1])) for k, s in enumerate(("g", "e"))},
-            "transmon_populations": {s: [float(x) for x in stage1.populations[k, -1, :3]] for k, s in enumerate(("g", "e"))},
-            "transitions": _stage1_transitions(stage1, b1),
-        }
+        stages["readout_reset"] = stage1_report(stage1, model, b1)
     b2 = _block(schedule, "leakage_removal")
     if b2 is not None:
         s2 = run([superposition(model, [(2, n, p) for n, p in enumerate(RESIDUAL_F)])], b2)
@@ -217,6 +299,16 @@ def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None =
         s3 = run(("g", "e"), b3)
         stages["qubit_reset"] = {s: float(s3.populations[k, -1, 0]) for k, s in enumerate(("g", "e"))}
     return stages, stage1, runs
+
+
+def _part_of(result, block):
+    """The run of a block-by-block result (`simulate_schedule`) that covers exactly `block`."""
+    runs = result.parts or [result]
+    starts = [a for a, _, _ in result.steps] or [0.0]
+    for run, start in zip(runs, starts):
+        if abs(start - block.start) < 1e-9 and abs(run.times[-1] - block.duration) < 1e-9:
+            return run
+    raise ValueError(f"no run of the result covers block {block.name!r} [{block.start}, {block.stop}] ns")
 
 
 def _stage_figures(stages: dict) -> dict[str, float]:
@@ -305,9 +397,10 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
 
     b1 = _block(schedule, "readout_reset")
     with ThreadPoolExecutor(max_workers=3) as pool:
+        finer = {} if b1 is None else {b1.name: block_observe_spacing(schedule, model, b1, STAGE_I_PER_NS)}
         full_job = pool.submit(simulate_schedule, schedule, FULL_INITIAL, levels=levels, progress=progress,
-                               backend=backend)
-        stages_job = pool.submit(stage_checks, schedule, model, levels, backend)
+                               backend=backend, observe_blocks=finer)
+        stages_job = pool.submit(stage_checks, schedule, model, levels, backend, with_stage1=False)
         check_levels = truncation_check_levels(levels)
         check_job = pool.submit(simulate_schedule, schedule, FULL_INITIAL, levels=check_levels, progress=False,
                                 backend=backend, observe_every=None, error_estimate=False)
@@ -319,10 +412,15 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
             extra_jobs = [pool.submit(run_readout, schedule, shots=shots, eta=float(x), seed=seed, levels=levels,
                                       progress=progress, bar_position=2 + k) for k, x in enumerate(extra_etas)]
         full = full_job.result()
-        stages, stage1, stage_runs = stages_job.result()
+        later_stages, _, stage_runs = stages_job.result()
         check = check_job.result()
         readout = readout_job.result() if readout_job is not None else None
         extra_readouts = [job.result() for job in extra_jobs]
+    stages, stage1 = {}, None
+    if b1 is not None:  # Stage I alone from |g,0>, |e,0> is the full run's readout_reset block from g, e
+        stage1 = _part_of(full, b1).select([FULL_INITIAL.index("g"), FULL_INITIAL.index("e")])
+        stages["readout_reset"] = stage1_report(stage1, model, b1)
+    stages.update(later_stages)
     errors = [float(x) for run in (full, *stage_runs) if run.integration_error is not None
               for x in np.atleast_1d(run.integration_error)]
     reset = {label: float(full.populations[k, -1, 0]) for k, label in enumerate(FULL_INITIAL)}

@@ -159,3 +159,72 @@ def test_stage_truncation_check_reports_every_stage_and_warns_only_above_the_thr
     assert (report["warning"] is not None) == (worst > TRUNCATION_WARNING)
     if report["warning"]:
         assert "not converged at 3 levels" in report["warning"]
+
+
+def test_stage_one_from_the_full_run_equals_stage_one_run_alone(verified):
+    """verify takes Stage I from |g,0>, |e,0> out of the full run's first block (observed 4x per
+    ns there); run alone, as `demol calibrate`'s check does, it gives the same report."""
+    from demol_compiler.schedule import load_schedule
+    from demol_compiler.simulation import build_model
+    from demol_compiler.verification.verify import stage_checks
+
+    _, path, r = verified
+    s = load_schedule(path)
+    levels = tuple(int(x) for x in LEVELS.split(","))
+    alone, stage1, _ = stage_checks(s, build_model(s.device, s.timed.qubit, levels), levels)
+    assert stage1.times[1] == pytest.approx(0.25)
+
+    def close(a, b):
+        if isinstance(a, dict):
+            assert set(a) == set(b)
+            for k in a:
+                close(a[k], b[k])
+        elif isinstance(a, list):
+            assert len(a) == len(b)
+            for x, y in zip(a, b):
+                close(x, y)
+        else:
+            assert a == pytest.approx(b, rel=1e-12, abs=1e-14)
+
+    close(r["stages"]["readout_reset"], alone["readout_reset"])
+
+
+def test_blocks_run_one_after_another_with_their_own_step():
+    """`simulate_schedule` runs a window block by block, each block with the step of what it
+    plays: on the shipped schedule the gaps and Stage I take longer steps than the sideband
+    blocks; chained, the result equals one run over the window at the sideband's step to
+    the simulator's matched accuracy, 1e-5 (3 x 6, 100 ns across Stage I's end, a gap and Stage II's
+    start; a wrong frame for <a_r> would be off by its size, > 5e-3)."""
+    import numpy as np
+
+    from demol_compiler.schedule import load_schedule
+    from demol_compiler.simulation import build_model, drives_from_schedule, simulate
+    from demol_compiler.simulation.drives import max_drive_frequency
+    from demol_compiler.pulses.reconstruction import shift_drive
+    from demol_compiler.verification.verify import schedule_segments, simulate_schedule
+
+    s = load_schedule(Path(__file__).resolve().parents[2] / "schedules" / "paper_q0.h5")
+    drives = drives_from_schedule(s)
+    gap = next(b for b in s.timed.blocks if b.name == "gap1")
+    assert max_drive_frequency(drives["transmon"], (gap.start, gap.stop)) == 0.0  # silent in the gap
+    whole = max_drive_frequency(drives["transmon"])
+    assert max_drive_frequency(drives["transmon"], (0.0, s.duration)) == whole
+    assert 2 * np.pi * 9.4 < whole < 2 * np.pi * 9.6  # the f0-g1 sideband sets the whole line's rate
+    assert max_drive_frequency(drives["transmon"], (0.0, 200.0)) < 2 * np.pi * 7.8  # Stage I has no sideband
+
+    t0, t1 = 170.0, 270.0
+    assert [name for _, _, name in schedule_segments(s, t0, t1)] == ["readout_reset", "gap1", "leakage_removal"]
+    assert schedule_segments(s, 0.0, s.duration)[-1][1] == s.duration
+    levels = (3, 6)
+    chained = simulate_schedule(s, ["g", "e"], levels=levels, t_start=t0, t_stop=t1, progress=False)
+    steps = [dt for _, _, dt in chained.steps]
+    assert steps[1] > steps[0] > steps[2]  # gap > Stage I > sideband
+    model = build_model(s.device, s.timed.qubit, levels)
+    one = simulate(model, {k: shift_drive(v, t0) for k, v in drives.items()}, ["g", "e"], t1 - t0, dt=steps[2],
+                   observe_every=1.0, progress=False)
+    assert np.allclose(chained.times, one.times)
+    assert np.abs(chained.populations - one.populations).max() < 1e-5
+    alpha_c, alpha_1 = chained.alpha_re + 1j * chained.alpha_im, one.alpha_re + 1j * one.alpha_im
+    assert np.abs(alpha_1).max() > 5e-3 and np.abs(alpha_c - alpha_1).max() < 1e-5  # one frame for <a_r>
+    assert np.abs(chained.final_rho - one.final_rho).max() < 1e-5
+    assert chained.integration_error == pytest.approx(sum(p.integration_error for p in chained.parts))
