@@ -6,7 +6,8 @@ times (T,) ns; populations (B, T, N_q); photon_number (B, T); photon_distributio
 frequency, <a_r>_lab e^{i w_r t}; final_rho (B, D, D) lab frame; reduced_qubit_rho
 (B, N_q, N_q) lab frame, = Tr_r final_rho; integration_error (B,) or None; wall_time (s).
 A result chained from consecutive runs (`chain_results`, e.g. a schedule block by block) also
-lists each run's (start, stop, dt) in `steps` and keeps the runs in `parts`.
+lists each run's (start, stop, dt) in `steps` (ns; `verification.verify.simulate_schedule` adds
+its resonator levels and photon tail) and keeps the runs in `parts`.
 """
 
 from __future__ import annotations
@@ -42,7 +43,7 @@ class SimulationResult:
     labels: list[str] = field(default_factory=list)
     error_method: str = "none"
     backend: str = "jax"
-    steps: list[tuple[float, float, float]] = field(default_factory=list)
+    steps: list[tuple] = field(default_factory=list)
     parts: list["SimulationResult"] = field(default_factory=list, repr=False)
 
     def select(self, states) -> "SimulationResult":
@@ -76,7 +77,8 @@ class SimulationResult:
             "backend": self.backend,
         }
         if self.steps:
-            out["steps_ns"] = [{"start": a, "stop": b, "dt": h} for a, b, h in self.steps]
+            keys = ("start", "stop", "dt", "resonator_levels", "photon_tail")
+            out["steps_ns"] = [dict(zip(keys, st)) for st in self.steps]
         if include_final_rho:
             out["final_rho"] = _complex_json(np.asarray(self.final_rho))
         return out

@@ -2,8 +2,10 @@
 
 What is simulated is what the AWG plays: the drives are rebuilt from the schedule's I/Q
 samples by its reconstruction rule (`simulation.drives_from_schedule`). Runs:
-  full protocol   from g, e, e+0.1f over the whole schedule (same call as `demol simulate`)
-  Stage I alone   from g, e over the readout_reset block: resonator-reset fidelities
+  full protocol   from g, e, e+0.1f over the whole schedule (`simulate_schedule`, as `demol
+                  simulate`, observed 4x per ns in Stage I, with the resonator cut below)
+  Stage I alone   from g, e over the readout_reset block (the full run's first block from g, e:
+                  the same run): resonator-reset fidelities
                   F(rho, |s,0>) = sqrt(<s,0|rho|s,0>) (the paper's root fidelity), pointer
                   states alpha(t) and their max separation
   Stage II alone  from |f> with residual photons (populations 0.80, 0.15, 0.05 of |f,0..2>,
@@ -14,7 +16,10 @@ samples by its reconstruction rule (`simulation.drives_from_schedule`). Runs:
                   FAST_RESONATOR_LEVELS, converged to 1e-5 on the paper schedule): the change
                   of every P(g), with a warning above TRUNCATION_WARNING
 Stage-alone runs use the schedule's own drives on a clock shifted to the block start
-(`pulses.reconstruction.shift_drive`, exact).
+(`pulses.reconstruction.shift_drive`, exact). Every run goes block by block, each block with the
+step of what it plays; blocks with nothing on the resonator line and a photon tail
+P(n_r >= 10) <= 1e-12 run at 12 resonator levels (`RESONATOR_CUT`, checked at every observation,
+else rerun at the full truncation; the report's `resonator_cut` lists them).
 """
 
 from __future__ import annotations
@@ -29,6 +34,7 @@ import numpy as np
 from ..simulation.initial import RESIDUAL_F, superposition
 from ..model.schedule import SampledSchedule
 from ..pulses.reconstruction import shift_drive
+from ..simulation.drives import max_drive_frequency
 
 __all__ = ["estimate_seconds", "verify_levels", "FULL_INITIAL", "FAST_RESONATOR_LEVELS", "TRUNCATION_WARNING", "truncation_check_levels", "fast_levels", "VerifyRun", "verify_schedule", "simulate_schedule", "stage_checks"]
 
@@ -102,8 +108,15 @@ def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: 
     check = truncation_check_levels(levels)
     check_model = build_model(schedule.device, schedule.timed.qubit, check)
 
-    def steps(m, t0, t1):  # steps of a block-by-block run over [t0, t1] (ns)
-        return sum((b - a) / default_dt(m, drives, window=(a, b)) for a, b, _ in schedule_segments(schedule, t0, t1))
+    n_cut = RESONATOR_CUT[0]
+    cut_cost = ((model.n_q * n_cut) / model.dim) ** 2 if n_cut < model.n_r else 1.0
+
+    def steps(m, t0, t1):  # cost of a block-by-block run over [t0, t1] (ns) in steps at `levels`
+        total = 0.0
+        for a, b, _ in schedule_segments(schedule, t0, t1):
+            silent = m is model and max_drive_frequency(drives.get("resonator"), (a, b)) == 0.0  # the cut's blocks
+            total += (b - a) / default_dt(m, drives, window=(a, b)) * (cut_cost if silent else 1.0)
+        return total
 
     lindblad = len(FULL_INITIAL) * steps(model, 0.0, schedule.duration)
     for block in schedule.timed.blocks:
@@ -163,17 +176,52 @@ def block_observe_spacing(schedule: SampledSchedule, model, block, per_ns: int) 
     return 1.0 / max(q, 1)
 
 
+#: `simulate_schedule`'s resonator cut as `demol verify` uses it: (levels, tolerance).
+RESONATOR_CUT = (FAST_RESONATOR_LEVELS, 1e-12)
+
+
+def _photon_tail(rho: np.ndarray, n_q: int, n_r: int, from_level: int) -> float:
+    """Largest P(n_r >= from_level) over a batch of density matrices (B, D, D)."""
+    diag = np.real(np.diagonal(rho, axis1=1, axis2=2)).reshape(rho.shape[0], n_q, n_r)
+    return float(diag[:, :, from_level:].sum(axis=(1, 2)).max())
+
+
+def _resize_resonator(rho: np.ndarray, n_q: int, n_r: int, n_new: int) -> np.ndarray:
+    """Density matrices (B, D, D) with the resonator cut to (or padded with empty levels up to) n_new."""
+    b = rho.shape[0]
+    out = np.zeros((b, n_q, n_new, n_q, n_new), np.complex128)
+    k = min(n_r, n_new)
+    out[:, :, :k, :, :k] = rho.reshape(b, n_q, n_r, n_q, n_r)[:, :, :k, :, :k]
+    return out.reshape(b, n_q * n_new, n_q * n_new)
+
+
+def _padded(result, model):
+    """A result run at fewer resonator levels, its states and photon distribution padded to `model`'s."""
+    from dataclasses import replace
+
+    dist = result.photon_distribution
+    pad = np.zeros(dist.shape[:-1] + (model.n_r,))
+    pad[..., : dist.shape[-1]] = dist
+    return replace(result, photon_distribution=pad, levels=model.levels,
+                   final_rho=_resize_resonator(result.final_rho, model.n_q, dist.shape[-1], model.n_r))
+
+
 def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_start: float = 0.0, t_stop=None,
                       observe_every: float | None = OBSERVE_EVERY, progress: bool = True, error_estimate=True,
-                      backend: str | None = None, observe_blocks: dict[str, float] | None = None):
+                      backend: str | None = None, observe_blocks: dict[str, float] | None = None,
+                      resonator_cut: tuple[int, float] | None = None):
     """Simulate the played schedule from `initial` over [t_start, t_stop] (ns, default the
     whole schedule); the result's times are measured from t_start. Used by `demol simulate`.
     The window runs block by block (`schedule_segments`), each block from the previous one's
     final state with the default step of what it plays (`simulation.default_dt`): blocks
     without the fastest tone take longer steps. observe_blocks: {block name: observation
     spacing (ns)} instead of observe_every there (e.g. finer inside the readout).
+    resonator_cut (levels N, tolerance eps): a block that plays nothing on the resonator line
+    and starts with P(n_r >= N - 2) <= eps in every state runs at N resonator levels; it is kept
+    only if P(n_r >= N - 2) <= eps at every observation of it, else it is rerun at the full
+    truncation. The result's `steps` give every block's resonator levels and largest tail.
     backend: the simulator backend (`simulation.backends`; None: the default)."""
-    from ..simulation import build_model, drives_from_schedule, simulate
+    from ..simulation import build_model, drives_from_schedule, parse_initial, simulate
     from ..simulation.result import chain_results
 
     model = build_model(schedule.device, schedule.timed.qubit, levels)
@@ -183,30 +231,51 @@ def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_star
         raise ValueError(f"simulation window [{t_start}, {stop}] ns is outside the schedule [0, {schedule.duration}] ns")
     segments = schedule_segments(schedule, float(t_start), float(stop))
     observe_blocks = observe_blocks or {}
-    states = list(initial) if not isinstance(initial, (str, np.ndarray)) else [initial]
+    states = list(initial) if not isinstance(initial, (str, np.ndarray)) or np.ndim(initial) == 3 else [initial]
+    labels = [x if isinstance(x, str) else "array" for x in states]
+    cut_model = None
+    if resonator_cut is not None and resonator_cut[0] < model.n_r:
+        cut_model = build_model(schedule.device, schedule.timed.qubit, (model.n_q, int(resonator_cut[0])))
+        states = np.stack([parse_initial(x, model) for x in states])
     bar = None
     if progress and observe_every is not None:
         from tqdm.auto import tqdm
 
         bar = tqdm(total=len(states) * (stop - t_start), unit="state-ns", desc="lindblad", leave=False,
                    bar_format="{l_bar}{bar}| {n:.1f}/{total:.1f} state-ns [{elapsed}<{remaining}]")
-    parts, starts = [], []
+    parts, starts, cuts = [], [], []
     try:
         for a, b, name in segments:
             shifted = _shifted(drives, a)
             every = observe_blocks.get(name, observe_every)
-            if every is None and len(segments) > 1:
+            if every is None and (len(segments) > 1 or cut_model is not None):
                 every = b - a  # the segment's end only
-            parts.append(simulate(model, shifted, states, b - a, observe_every=every, error_estimate=error_estimate,
-                                  progress=bar is not None, backend=backend, bar=bar))
+            run = None
+            if cut_model is not None and max_drive_frequency(drives.get("resonator"), (a, b)) == 0.0:
+                n_cut, tol = cut_model.n_r, float(resonator_cut[1])
+                if _photon_tail(states, model.n_q, model.n_r, n_cut - 2) <= tol:
+                    small = simulate(cut_model, shifted, _resize_resonator(states, model.n_q, model.n_r, n_cut), b - a,
+                                     observe_every=every, error_estimate=error_estimate, progress=bar is not None,
+                                     backend=backend, bar=bar)
+                    tail = float(small.photon_distribution[..., n_cut - 2:].sum(axis=-1).max())
+                    if tail <= tol:
+                        run = _padded(small, model)
+                        cuts.append((n_cut, tail))
+            if run is None:
+                run = simulate(model, shifted, states, b - a, observe_every=every, error_estimate=error_estimate,
+                               progress=bar is not None, backend=backend, bar=bar)
+                cuts.append((model.n_r, None))
+            parts.append(run)
             starts.append(a)
-            states = parts[-1].final_rho
+            states = run.final_rho
     finally:
         if bar is not None:
             bar.close()
-    if len(parts) == 1:
-        return parts[0]
-    return chain_results(parts, starts, model.omega_r)
+    result = parts[0] if len(parts) == 1 else chain_results(parts, starts, model.omega_r)
+    from dataclasses import replace
+
+    steps = result.steps or [(starts[0], starts[0] + float(parts[0].times[-1]), parts[0].dt)]
+    return replace(result, labels=labels, steps=[(*st, n, tail) for st, (n, tail) in zip(steps, cuts)])
 
 
 def _block(schedule: SampledSchedule, name: str):
@@ -268,17 +337,19 @@ def stage1_report(stage1, model, block) -> dict:
 
 
 def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None = None, done=None,
-                 with_stage1: bool = True):
+                 with_stage1: bool = True, resonator_cut: tuple[int, float] | None = None):
     """(stages report, Stage I result, all stage results): each stage alone on its block.
     done(state_ns): called after each run with its states x window (ns), for a progress bar.
     with_stage1=False leaves Stage I out (`verify_schedule` takes it from the full run's first
-    block, which is the same run); the Stage I result is then None."""
+    block, which is the same run); the Stage I result is then None. resonator_cut: as in
+    `simulate_schedule`."""
     stages: dict[str, dict] = {}
     runs = []
 
     def run(initial, block, observe_every=None):
         result = simulate_schedule(schedule, initial, levels=levels, t_start=block.start, t_stop=block.stop,
-                                   observe_every=observe_every, progress=False, backend=backend)
+                                   observe_every=observe_every, progress=False, backend=backend,
+                                   resonator_cut=resonator_cut)
         runs.append(result)
         if done is not None:
             done(len(initial) * block.duration)
@@ -301,10 +372,24 @@ def stage_checks(schedule: SampledSchedule, model, levels, backend: str | None =
     return stages, stage1, runs
 
 
+def _cut_report(levels, runs: dict) -> dict:
+    """Where `simulate_schedule`'s resonator cut ran blocks at fewer resonator levels, and the
+    largest photon tail P(n_r >= N - 2) it saw there."""
+    n_cut, tol = RESONATOR_CUT
+    blocks = {}
+    for name, run in runs.items():
+        for start, stop, _, n_r, tail in run.steps:
+            blocks.setdefault(name, []).append({"start_ns": start, "stop_ns": stop, "resonator_levels": n_r,
+                                                "photon_tail": tail})
+    tails = [b["photon_tail"] for v in blocks.values() for b in v if b["photon_tail"] is not None]
+    return {"applies": levels[1] > n_cut, "levels": n_cut, "tolerance": tol, "max_photon_tail": max(tails, default=None),
+            "runs": blocks}
+
+
 def _part_of(result, block):
     """The run of a block-by-block result (`simulate_schedule`) that covers exactly `block`."""
     runs = result.parts or [result]
-    starts = [a for a, _, _ in result.steps] or [0.0]
+    starts = [st[0] for st in result.steps] or [0.0]
     for run, start in zip(runs, starts):
         if abs(start - block.start) < 1e-9 and abs(run.times[-1] - block.duration) < 1e-9:
             return run
@@ -399,8 +484,9 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
     with ThreadPoolExecutor(max_workers=3) as pool:
         finer = {} if b1 is None else {b1.name: block_observe_spacing(schedule, model, b1, STAGE_I_PER_NS)}
         full_job = pool.submit(simulate_schedule, schedule, FULL_INITIAL, levels=levels, progress=progress,
-                               backend=backend, observe_blocks=finer)
-        stages_job = pool.submit(stage_checks, schedule, model, levels, backend, with_stage1=False)
+                               backend=backend, observe_blocks=finer, resonator_cut=RESONATOR_CUT)
+        stages_job = pool.submit(stage_checks, schedule, model, levels, backend, with_stage1=False,
+                                 resonator_cut=RESONATOR_CUT)
         check_levels = truncation_check_levels(levels)
         check_job = pool.submit(simulate_schedule, schedule, FULL_INITIAL, levels=check_levels, progress=False,
                                 backend=backend, observe_every=None, error_estimate=False)
@@ -448,6 +534,7 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
         "readout": readout_report,
         "levels": list(levels),
         "integration_error": max(errors) if errors else None,
+        "resonator_cut": _cut_report(levels, {"full protocol": full, **dict(zip(later_stages, stage_runs))}),
         "truncation_check": truncation,
         "simulator_backend": full.backend,
         "speedup_vs_passive": None if math.isinf(passive) else float(passive / schedule.duration),
@@ -470,6 +557,9 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
             "leakage_removal.fidelity": "P_g + P_e after leakage_removal from coherent |f>(sqrt .80|0>+sqrt .15|1>+sqrt .05|2>)",
             "qubit_reset": "P_g after qubit_reset from |g,0> and |e,0>",
             "integration_error": "largest per-run error estimate of the integrator (see docs/simulator.md)",
+            "resonator_cut": (f"blocks that play nothing on the resonator line and hold P(n_r >= {RESONATOR_CUT[0] - 2}) <= "
+                              f"{RESONATOR_CUT[1]:g} at their start and at every observation run at {RESONATOR_CUT[0]} "
+                              "resonator levels (else at the full truncation); runs lists every block's levels and tail"),
             "truncation_check": f"the full protocol at {check_levels[0]} x {check_levels[1]} levels (one more transmon level); change = its P(g) minus the report's, warning above {TRUNCATION_WARNING:g}",
             "speedup_vs_passive": "time for |e> to decay passively (kappa_q, thermal) to the protocol's residual excitation from e, over the schedule duration",
         },

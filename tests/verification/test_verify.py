@@ -217,7 +217,7 @@ def test_blocks_run_one_after_another_with_their_own_step():
     assert schedule_segments(s, 0.0, s.duration)[-1][1] == s.duration
     levels = (3, 6)
     chained = simulate_schedule(s, ["g", "e"], levels=levels, t_start=t0, t_stop=t1, progress=False)
-    steps = [dt for _, _, dt in chained.steps]
+    steps = [st[2] for st in chained.steps]
     assert steps[1] > steps[0] > steps[2]  # gap > Stage I > sideband
     model = build_model(s.device, s.timed.qubit, levels)
     one = simulate(model, {k: shift_drive(v, t0) for k, v in drives.items()}, ["g", "e"], t1 - t0, dt=steps[2],
@@ -228,3 +228,28 @@ def test_blocks_run_one_after_another_with_their_own_step():
     assert np.abs(alpha_1).max() > 5e-3 and np.abs(alpha_c - alpha_1).max() < 1e-5  # one frame for <a_r>
     assert np.abs(chained.final_rho - one.final_rho).max() < 1e-5
     assert chained.integration_error == pytest.approx(sum(p.integration_error for p in chained.parts))
+
+
+def test_resonator_cut_runs_quiet_blocks_small_and_falls_back_when_photons_come():
+    """simulate_schedule's resonator cut: a block with nothing on the resonator line whose states
+    hold P(n_r >= N - 2) <= eps runs at N resonator levels, padded back after; a block whose
+    photons reach N - 2 during the run is rerun at the full truncation. Shipped schedule, 3 x 10,
+    from |f,0>. The paper device's verify uses N = 12, eps = 1e-12."""
+    import numpy as np
+
+    from demol_compiler.schedule import load_schedule
+    from demol_compiler.verification.verify import simulate_schedule
+
+    s = load_schedule(Path(__file__).resolve().parents[2] / "schedules" / "paper_q0.h5")
+    window = dict(levels=(3, 10), t_start=200.0, t_stop=300.0, progress=False)
+    plain = simulate_schedule(s, ["f"], **window)
+    cut = simulate_schedule(s, ["f"], resonator_cut=(8, 1e-10), **window)
+    assert [st[3] for st in cut.steps] == [8, 8] and max(st[4] for st in cut.steps) <= 1e-10  # gap and Stage II
+    assert cut.final_rho.shape == plain.final_rho.shape and cut.photon_distribution.shape == plain.photon_distribution.shape
+    assert np.abs(cut.final_rho - plain.final_rho).max() < 1e-9  # coherences with the cut levels: ~ sqrt(tail)
+    assert np.abs(cut.populations - plain.populations).max() < 1e-12
+    # the whole of Stage II at 3 levels: |f,0> starts with no photon, the f0-g1 swap gives one
+    window = dict(levels=(3, 10), t_start=250.0, t_stop=450.0, progress=False)
+    fallback = simulate_schedule(s, ["f"], resonator_cut=(3, 1e-2), **window)
+    assert fallback.steps[0][3] == 10 and fallback.photon_number.max() > 0.02  # P(n >= 1) passed the 1e-2
+    assert np.array_equal(fallback.populations, simulate_schedule(s, ["f"], **window).populations)
