@@ -7,7 +7,8 @@ streams, so the same seeds give the same records as `SSEIntegrator`'s jax path t
 Why: XLA's CPU code runs every shifted complex term of the step as its own loop over the
 (N_q, N_r, B) state, about 25-30 us per trajectory and step at 5 x 25 (docs/readout.md). Here
 one trajectory is a 125-element complex vector in registers and cache, the step is four fused
-passes per right-hand side, and trajectories run in parallel over the cores (prange).
+passes per right-hand side, the rest of the step three more (`_pointer_pass`, `_kick_pass`,
+`_scale_pass`), and trajectories run in parallel over the cores (prange).
 Layout: psi is (N_q, N_r) complex128 per trajectory; time-only coefficients are precomputed
 per step (index 0: t_n, 1: t_n + h/2, 2: t_n + h). Units: ns, rad/ns.
 """
@@ -49,14 +50,6 @@ def _deriv(psi, out, u, v, cq, cr, om_q, om_r, g, sr, half_k, has_q):
             if has_q:
                 hv += om_q * u[n, m]
             out[n, m] = -1j * hv - half_k[n, m] * psi[n, m]
-
-
-@nb.njit(**_JIT)
-def _lower_r(psi, out, sr):
-    nq, nr = psi.shape
-    for n in range(nq):
-        for m in range(nr):
-            out[n, m] = sr[m] * psi[n, m + 1] if m + 1 < nr else 0j
 
 
 @nb.njit(**_JIT)
@@ -110,6 +103,55 @@ def _jump(psi, out, kind, cq_end, sr):
             out[n, m] = y
 
 
+@nb.njit(**_JIT)
+def _pointer_pass(psi, apsi, sr):
+    """One pass over psi: fills apsi = a_r psi and
+    returns (<psi|a_r|psi>, <psi|psi>), summed in `_expect_lower_r`'s and `_norm2`'s order."""
+    nq, nr = psi.shape
+    acc = 0j
+    norm = 0.0
+    for n in range(nq):
+        for m in range(nr):
+            x = psi[n, m]
+            if m + 1 < nr:
+                y = psi[n, m + 1]
+                apsi[n, m] = sr[m] * y
+                acc += np.conj(x) * sr[m] * y
+            else:
+                apsi[n, m] = 0j
+            norm += x.real * x.real + x.imag * x.imag
+    return acc, norm
+
+
+@nb.njit(**_JIT)
+def _kick_pass(psi, tmp, apsi, dv, m2, sr, milstein):
+    """psi = tmp + dv a_r tmp (+ m2 a_r^2 tmp, a_r^2 tmp from apsi), returning <psi|psi>."""
+    nq, nr = psi.shape
+    norm = 0.0
+    for n in range(nq):
+        for m in range(nr):
+            x = tmp[n, m] + dv * apsi[n, m]
+            if milstein:
+                x += m2 * (sr[m] * apsi[n, m + 1] if m + 1 < nr else 0j)
+            psi[n, m] = x
+            norm += x.real * x.real + x.imag * x.imag
+    return norm
+
+
+@nb.njit(**_JIT)
+def _scale_pass(psi, inv, diag, weigh):
+    """psi *= inv; returns sum |psi|^2 diag after it (`_weighted`) when weigh, else 0."""
+    nq, nr = psi.shape
+    acc = 0.0
+    for n in range(nq):
+        for m in range(nr):
+            psi[n, m] *= inv
+            if weigh:
+                x = psi[n, m]
+                acc += (x.real * x.real + x.imag * x.imag) * diag[n, m]
+    return acc
+
+
 @nb.njit(parallel=True, **_JIT)
 def run_batch(psi0, normals, unis, thr0, cq, cr, om_q, om_r, sr, half_k, k_jump, chan_diag, chan_kind,
               g, h, n_sub, s_mon, s_un, hetero, milstein, ito, has_q):
@@ -142,12 +184,11 @@ def run_batch(psi0, normals, unis, thr0, cq, cr, om_q, om_r, sr, half_k, k_jump,
         u = np.empty_like(psi)
         v = np.empty_like(psi)
         apsi = np.empty_like(psi)
-        a2 = np.empty_like(psi)
         cand = np.empty_like(psi)
         weights = np.empty(max(n_chan, 1))
         size = nq * nr
         pf, k1f, k2f, k3f, k4f = psi.reshape(size), k1.reshape(size), k2.reshape(size), k3.reshape(size), k4.reshape(size)
-        tf, af, a2f = tmp.reshape(size), apsi.reshape(size), a2.reshape(size)
+        tf = tmp.reshape(size)
         lam = 0.0
         thr = thr0[b]
         rate_prev = _weighted(psi, k_jump) if n_chan > 0 else 0.0
@@ -174,8 +215,8 @@ def run_batch(psi0, normals, unis, thr0, cq, cr, om_q, om_r, sr, half_k, k_jump,
                 a_start = _expect_lower_r(psi, sr)
                 for i in range(size):
                     tf[i] = pf[i] + (h / 6.0) * (k1f[i] + 2.0 * k2f[i] + 2.0 * k3f[i] + k4f[i])
-                _lower_r(tmp, apsi, sr)
-                al = 0.5 * (_expect_lower_r(tmp, sr) / _norm2(tmp) + a_start)
+                a_end, n_end = _pointer_pass(tmp, apsi, sr)
+                al = 0.5 * (a_end / n_end + a_start)
                 nrm = normals[b, kbin, j]
                 if hetero:
                     sig = s_re * al
@@ -189,18 +230,9 @@ def run_batch(psi0, normals, unis, thr0, cq, cr, om_q, om_r, sr, half_k, k_jump,
                     dz = s_un * al * h + sqh * (nrm[col] + 1j * nrm[col + 1])
                     dv += s_un * np.conj(dz)
                 m2 = 0.5 * (dv * dv - ito)
-                if milstein:
-                    _lower_r(apsi, a2, sr)
-                    for i in range(size):
-                        pf[i] = tf[i] + dv * af[i] + m2 * a2f[i]
-                else:
-                    for i in range(size):
-                        pf[i] = tf[i] + dv * af[i]
-                inv = 1.0 / np.sqrt(_norm2(psi))
-                for i in range(size):
-                    pf[i] *= inv
+                inv = 1.0 / np.sqrt(_kick_pass(psi, tmp, apsi, dv, m2, sr, milstein))
+                rate_new = _scale_pass(psi, inv, k_jump, n_chan > 0)
                 if n_chan > 0:
-                    rate_new = _weighted(psi, k_jump)
                     lam += 0.5 * h * (rate_prev + rate_new)
                     if lam >= thr:
                         total = 0.0

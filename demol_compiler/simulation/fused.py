@@ -303,28 +303,33 @@ def _rhs(yi, out, t, oq, orr, g, nq, nr, sq, sr, w_tr, consts, diag, u, m, cvec,
 @nb.njit(**_JIT)
 def _adjoint_out(lam, m, out, c_dn, w, nq, nr, consts, diag):
     """out = m + m^dag + diag o lam + the adjoint jumps c^dag lam c (m = i H lam, from _m_rows with
-    H negated; c_dn from _stage_coefficients at the stage's time)."""
+    H negated; c_dn from _stage_coefficients at the stage's time), one pass per row as `_out_rows`."""
     kq_dn, kq_up, kr_dn, kr_up = consts[3], consts[4], consts[5], consts[6]
     d = nq * nr
     up_ratio = kq_up / kq_dn if kq_dn != 0.0 else 0.0
     for a in range(d):
-        for k in range(d):
-            out[a, k] = m[a, k] + np.conj(m[k, a]) + diag[a, k] * lam[a, k]
         i = a // nr
-        if kq_dn != 0.0 and i > 0:  # adjoint of a_q rho a_q^dag: a_q^dag lam a_q
-            for k in range(d - nr):
-                out[a, k + nr] += np.conj(c_dn[i - 1, k]) * lam[a - nr, k]
-        if up_ratio != 0.0 and i < nq - 1:  # adjoint of a_q^dag rho a_q: a_q lam a_q^dag
-            for k in range(d - nr):
-                out[a, k] += up_ratio * c_dn[i, k] * lam[a + nr, k + nr]
-        if kr_dn != 0.0 and a > 0 and w[a - 1] != 0.0:  # adjoint of a_r rho a_r^dag
-            ca = kr_dn * w[a - 1]
-            for k in range(d - 1):
-                out[a, k + 1] += (ca * w[k]) * lam[a - 1, k]
-        if kr_up != 0.0 and a < d - 1 and w[a] != 0.0:  # adjoint of a_r^dag rho a_r
-            cb = kr_up * w[a]
-            for k in range(d - 1):
-                out[a, k] += (cb * w[k]) * lam[a + 1, k + 1]
+        up_q = kq_dn != 0.0 and i > 0  # adjoint of a_q rho a_q^dag: a_q^dag lam a_q (row a - N_r)
+        down_q = up_ratio != 0.0 and i < nq - 1  # adjoint of a_q^dag rho a_q: a_q lam a_q^dag (row a + N_r)
+        ib = a - nr if up_q else a
+        ia = a + nr if down_q else a
+        i_up = i - 1 if i > 0 else 0
+        s_down = up_ratio if down_q else 0.0
+        ca = kr_dn * w[a - 1] if a > 0 else 0.0  # adjoint of a_r rho a_r^dag: row a - 1, column k - 1
+        cb = kr_up * w[a] if a < d - 1 else 0.0  # adjoint of a_r^dag rho a_r: row a + 1, column k + 1
+        i0 = a - 1 if a > 0 else a
+        i1 = a + 1 if a < d - 1 else a
+        for k in range(d):
+            x = m[a, k] + np.conj(m[k, a]) + diag[a, k] * lam[a, k]
+            if up_q and k >= nr:
+                x += np.conj(c_dn[i_up, k - nr]) * lam[ib, k - nr]
+            if down_q and k < d - nr:
+                x += s_down * c_dn[i, k] * lam[ia, k + nr]
+            if k > 0:
+                x += (ca * w[k - 1]) * lam[i0, k - 1]
+            if k < d - 1:
+                x += (cb * w[k]) * lam[i1, k + 1]
+            out[a, k] = x
 
 
 @nb.njit(**_JIT)

@@ -27,8 +27,10 @@ def measured():
 def test_example_holds_the_paper_models_dressed_values(measured, paper):
     tr = transitions(paper, "q0")
     m = measured["qubits"]["q0"]["measured"]
-    assert (m["qubit_frequency"], m["anharmonicity"], m["resonator_frequency"], m["chi"]) == (
-        tr.ge, tr.ef - tr.ge, tr.resonator_g, tr.chi)
+    # to 1e-12 GHz: the stored values are the paper model's eigenvalues, which move at 1e-14 with the
+    # LAPACK build (numpy 2.4.6 gives 7.86787750789872 against the file's 7.867877507898662)
+    assert (m["qubit_frequency"], m["anharmonicity"], m["resonator_frequency"], m["chi"]) == pytest.approx(
+        (tr.ge, tr.ef - tr.ge, tr.resonator_g, tr.chi), rel=1e-12, abs=1e-12)
 
 
 def test_fit_returns_table_one(measured, paper):
