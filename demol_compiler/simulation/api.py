@@ -140,8 +140,7 @@ def simulate(
         (rad/ns, ns; a leading axis (B, n, 9) batches parameter sets), a PiecewiseDrive, or None.
     initial: a label ('g', 'e', 'e+0.1f', ...), an array, or a list of them (a batch).
     dt: step (ns), rounded down so that every observation interval holds a whole number of
-        steps; default `default_dt` (DT_PHASE rad of the fastest interaction-picture phase of
-        what the drives play in [0, t_stop]).
+        steps; default `default_dt` (DT_PHASE rad of the fastest interaction-picture phase).
     observe_every: spacing (ns) of the observation times (rounded to divide t_stop); None
         observes only t = 0 and t_stop.
     error_estimate: True (embedded 6th-order local errors summed, Frobenius norm), 'halving'
@@ -182,7 +181,7 @@ def simulate(
     rho0 = rho0.reshape(batch, model.n_q, model.n_r, model.n_q, model.n_r)
 
     n_obs = 1 if observe_every is None else max(1, int(round(t_stop / observe_every)))
-    dt_max = default_dt(model, (dq, dr), window=(0.0, float(t_stop))) if dt is None else float(dt)
+    dt_max = default_dt(model, (dq, dr)) if dt is None else float(dt)
     steps_per_obs = max(1, math.ceil(t_stop / n_obs / dt_max - 1e-9))
     dt_used = t_stop / (n_obs * steps_per_obs)
     with_err = error_estimate is True or error_estimate == "embedded"

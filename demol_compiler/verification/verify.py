@@ -115,7 +115,7 @@ def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: 
         total = 0.0
         for a, b, _ in schedule_segments(schedule, t0, t1):
             silent = m is model and max_drive_frequency(drives.get("resonator"), (a, b)) == 0.0  # the cut's blocks
-            total += (b - a) / default_dt(m, drives, window=(a, b)) * (cut_cost if silent else 1.0)
+            total += (b - a) / block_step(schedule, m, drives, a, b) * (cut_cost if silent else 1.0)
         return total
 
     lindblad = len(FULL_INITIAL) * steps(model, 0.0, schedule.duration)
@@ -164,13 +164,26 @@ def _shifted(drives: dict, t_shift: float) -> dict:
     return {k: shift_drive(v, t_shift) if t_shift and v is not None else v for k, v in drives.items()}
 
 
+def block_step(schedule: SampledSchedule, model, drives: dict, t0: float, t1: float) -> float:
+    """The largest step (ns) `simulate_schedule` takes in [t0, t1]: `simulation.default_dt` of what
+    the drives play in the whole block that holds it (or in [t0, t1] where no block does), so a
+    window's step does not depend on how much of its block it covers."""
+    from ..simulation import default_dt
+
+    for block in schedule.timed.blocks:
+        if block.start - 1e-9 <= t0 and t1 <= block.stop + 1e-9:
+            t0, t1 = float(block.start), float(block.stop)
+            break
+    return default_dt(model, drives, window=(t0, t1))
+
+
 def block_observe_spacing(schedule: SampledSchedule, model, block, per_ns: int) -> float:
     """An observation spacing (ns) for `block` of at least `per_ns` points per ns that keeps the
     step `simulate_schedule` takes there at 1 ns spacing: 1/q ns, q the smallest divisor of its
     steps per ns that is at least per_ns (so the block's numbers equal `demol simulate`'s)."""
-    from ..simulation import default_dt, drives_from_schedule
+    from ..simulation import drives_from_schedule
 
-    dt_max = default_dt(model, _shifted(drives_from_schedule(schedule), block.start), window=(0.0, block.duration))
+    dt_max = block_step(schedule, model, drives_from_schedule(schedule), block.start, block.stop)
     n = max(1, math.ceil(1.0 / dt_max - 1e-9))
     q = next((k for k in range(per_ns, n + 1) if n % k == 0), n)
     return 1.0 / max(q, 1)
@@ -247,6 +260,7 @@ def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_star
     try:
         for a, b, name in segments:
             shifted = _shifted(drives, a)
+            step = block_step(schedule, model, drives, a, b)
             every = observe_blocks.get(name, observe_every)
             if every is None and (len(segments) > 1 or cut_model is not None):
                 every = b - a  # the segment's end only
@@ -255,15 +269,15 @@ def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_star
                 n_cut, tol = cut_model.n_r, float(resonator_cut[1])
                 if _photon_tail(states, model.n_q, model.n_r, n_cut - 2) <= tol:
                     small = simulate(cut_model, shifted, _resize_resonator(states, model.n_q, model.n_r, n_cut), b - a,
-                                     observe_every=every, error_estimate=error_estimate, progress=bar is not None,
-                                     backend=backend, bar=bar)
+                                     dt=block_step(schedule, cut_model, drives, a, b), observe_every=every,
+                                     error_estimate=error_estimate, progress=bar is not None, backend=backend, bar=bar)
                     tail = float(small.photon_distribution[..., n_cut - 2:].sum(axis=-1).max())
                     if tail <= tol:
                         run = _padded(small, model)
                         cuts.append((n_cut, tail))
             if run is None:
-                run = simulate(model, shifted, states, b - a, observe_every=every, error_estimate=error_estimate,
-                               progress=bar is not None, backend=backend, bar=bar)
+                run = simulate(model, shifted, states, b - a, dt=step, observe_every=every,
+                               error_estimate=error_estimate, progress=bar is not None, backend=backend, bar=bar)
                 cuts.append((model.n_r, None))
             parts.append(run)
             starts.append(a)
