@@ -41,7 +41,8 @@ def main(argv=None) -> int:
     from demol_compiler.simulation import build_model, default_dt, drives_from_schedule, parse_initial, simulate
     from demol_compiler.simulation import trace_distance
     from demol_compiler.simulation.operators import collapse_operators, lab_hamiltonian_parts
-    from demol_compiler.verification.verify import shift_drive, simulate_schedule
+    from demol_compiler.pulses.reconstruction import shift_drive
+    from demol_compiler.verification.schedule_run import simulate_schedule
 
     schedule = load_schedule(args.schedule)
     block = next(b for b in schedule.timed.blocks if b.name == "leakage_removal")

@@ -105,7 +105,7 @@ def evaluate(options: dict, shots: int, seed: int) -> dict:
 
     from demol_compiler.readout import run_readout
     from demol_compiler.readout.estimate import estimate_schedule_snr
-    from demol_compiler.verification.verify import simulate_schedule
+    from demol_compiler.verification.schedule_run import simulate_schedule
 
     sched = compile_design(options)
     block = sched.timed.blocks[0]

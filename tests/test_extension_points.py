@@ -170,7 +170,7 @@ def test_a_new_envelope_kind_compiles_samples_round_trips_and_drives_the_qubit(r
     from demol_compiler.pipeline.compiler import compile_schedule
     from demol_compiler.schedule import document_json_schema, schedule_to_document
     from demol_compiler.summary import summarise
-    from demol_compiler.verification.verify import simulate_schedule
+    from demol_compiler.verification.schedule_run import simulate_schedule
 
     s = compile_schedule(load_device("paper"), DemolitionMeasure(qubit="q0"), created="2026-01-01T00:00:00Z",
                          extra_plugins={"probe": _cosine_stage(raised_cosine)})

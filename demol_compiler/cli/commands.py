@@ -184,7 +184,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     _check_output(args.out, "--out", (".json",))
     from ..model.atomic import write_json
     from ..schedule import load_schedule
-    from ..verification.verify import simulate_schedule
+    from ..verification.schedule_run import simulate_schedule
 
     backend = _backend(args.backend)
     schedule = load_schedule(args.file)

@@ -46,15 +46,13 @@ drift <a_r> h is the trapezoid of its values at the start of the step and after 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from ..jax64 import jax, jnp
 from ..simulation.drives import drive_values
 from ..simulation.operators import LindbladModel
 
-from .sse_ops import axpy, c_mul, lower_op, raise_op, scaled, shift_down, shift_up, x_act
+from .sse_ops import axpy, lower_op, raise_op, scaled, x_act
 from .sse_problem import THRESHOLD_STREAM, Measurement, TimeGrid, Trajectories
 
 __all__ = ["SSEIntegrator"]
@@ -98,7 +96,6 @@ class SSEIntegrator:
         sq = np.append(np.sqrt(np.arange(1, nq, dtype=np.float64)), 0.0)
         sr = np.append(np.sqrt(np.arange(1, nr, dtype=np.float64)), 0.0)
         w_tr = np.append(model.transmon_transitions(), 0.0)
-        sq_j, w_tr_j = jnp.asarray(sq)[:, None, None], jnp.asarray(w_tr)[:, None, None]
         sr_c = (jnp.asarray(sr)[None, :, None], jnp.zeros((1, nr, 1)))
         g, w_r = model.g, model.omega_r
         nqv = np.arange(nq, dtype=np.float64)[:, None] * np.ones((1, nr))

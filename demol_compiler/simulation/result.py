@@ -6,7 +6,7 @@ times (T,) ns; populations (B, T, N_q); photon_number (B, T); photon_distributio
 frequency, <a_r>_lab e^{i w_r t}; final_rho (B, D, D) lab frame; reduced_qubit_rho
 (B, N_q, N_q) lab frame, = Tr_r final_rho; integration_error (B,) or None; wall_time (s).
 A result chained from consecutive runs (`chain_results`, e.g. a schedule block by block) also
-lists each run's (start, stop, dt) in `steps` (ns; `verification.verify.simulate_schedule` adds
+lists each run's (start, stop, dt) in `steps` (ns; `verification.schedule_run.simulate_schedule` adds
 its resonator levels and photon tail) and keeps the runs in `parts`.
 """
 

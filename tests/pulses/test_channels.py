@@ -102,7 +102,7 @@ def test_the_simulator_plays_the_sum_of_a_modes_channels(paper_data):
     """Over the first 60 ns (Stage I's shelving and conditional tones on two transmon channels and
     the readout channel) the channelled schedule gives the single-line schedule's state (3 x 6)."""
     from demol_compiler.simulation.drives import drives_from_schedule, DriveSum
-    from demol_compiler.verification.verify import simulate_schedule
+    from demol_compiler.verification.schedule_run import simulate_schedule
 
     single = compile_for(paper_data)
     split = compile_for(channelled(paper_data))
@@ -172,7 +172,7 @@ def test_jax_and_numba_play_the_same_sum_of_channels():
     pytest.importorskip("numba")
     from pathlib import Path
 
-    from demol_compiler.verification.verify import simulate_schedule
+    from demol_compiler.verification.schedule_run import simulate_schedule
 
     schedule = load_schedule(Path(__file__).resolve().parents[2] / "schedules" / "paper_qblox_q0.h5")
     a = simulate_schedule(schedule, ("e",), levels=(3, 6), t_stop=20.0, progress=False, backend="jax")

@@ -201,7 +201,7 @@ def test_blocks_run_one_after_another_with_their_own_step():
     from demol_compiler.simulation import build_model, drives_from_schedule, simulate
     from demol_compiler.simulation.drives import max_drive_frequency
     from demol_compiler.pulses.reconstruction import shift_drive
-    from demol_compiler.verification.verify import schedule_segments, simulate_schedule
+    from demol_compiler.verification.schedule_run import schedule_segments, simulate_schedule
 
     s = load_schedule(Path(__file__).resolve().parents[2] / "schedules" / "paper_q0.h5")
     drives = drives_from_schedule(s)
@@ -238,7 +238,7 @@ def test_resonator_cut_runs_quiet_blocks_small_and_falls_back_when_photons_come(
     import numpy as np
 
     from demol_compiler.schedule import load_schedule
-    from demol_compiler.verification.verify import simulate_schedule
+    from demol_compiler.verification.schedule_run import simulate_schedule
 
     s = load_schedule(Path(__file__).resolve().parents[2] / "schedules" / "paper_q0.h5")
     window = dict(levels=(3, 10), t_start=200.0, t_stop=300.0, progress=False)
