@@ -7,6 +7,7 @@ observation). See docs/simulator.md. Units: ns."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -85,8 +86,6 @@ def _resize_resonator(rho: np.ndarray, n_q: int, n_r: int, n_new: int) -> np.nda
 
 def _padded(result, model):
     """A result run at fewer resonator levels, its states and photon distribution padded to `model`'s."""
-    from dataclasses import replace
-
     dist = result.photon_distribution
     pad = np.zeros(dist.shape[:-1] + (model.n_r,))
     pad[..., : dist.shape[-1]] = dist
@@ -137,8 +136,8 @@ def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_star
             shifted = _shifted(drives, a)
             step = block_step(schedule, model, drives, a, b)
             every = observe_blocks.get(name, observe_every)
-            if every is None and (len(segments) > 1 or cut_model is not None):
-                every = b - a  # the segment's end only
+            if every is None:
+                every = b - a  # the segment's end only (as observe_every=None in `simulate`)
             run = None
             if cut_model is not None and max_drive_frequency(drives.get("resonator"), (a, b)) == 0.0:
                 n_cut, tol = cut_model.n_r, float(resonator_cut[1])
@@ -161,7 +160,5 @@ def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_star
         if bar is not None:
             bar.close()
     result = parts[0] if len(parts) == 1 else chain_results(parts, starts, model.omega_r)
-    from dataclasses import replace
-
     steps = result.steps or [(starts[0], starts[0] + float(parts[0].times[-1]), parts[0].dt)]
     return replace(result, labels=labels, steps=[(*st, n, tail) for st, (n, tail) in zip(steps, cuts)])
