@@ -40,7 +40,7 @@ def main(argv=None) -> int:
     from demol_compiler.schedule import load_schedule
     from demol_compiler.simulation import build_model, default_dt, drives_from_schedule, parse_initial, simulate
     from demol_compiler.simulation import trace_distance
-    from demol_compiler.simulation.operators import collapse_operators, lab_hamiltonian_parts
+    from demol_compiler.physics.operators import collapse_operators, lab_hamiltonian_parts
     from demol_compiler.pulses.reconstruction import shift_drive
     from demol_compiler.verification.schedule_run import simulate_schedule
 

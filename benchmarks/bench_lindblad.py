@@ -46,7 +46,7 @@ def qutip_run(model, t_stop, rtol=1e-6, atol=1e-8):
     from test_sim_qutip import packed_coefficient
 
     from demol_compiler.simulation import parse_initial
-    from demol_compiler.simulation.operators import collapse_operators, lab_hamiltonian_parts
+    from demol_compiler.physics.operators import collapse_operators, lab_hamiltonian_parts
 
     hd, xq, xr = lab_hamiltonian_parts(model)
     csr = lambda m: qutip.Qobj(m).to("csr")  # noqa: E731

@@ -21,7 +21,7 @@ from scipy.linalg import expm
 from bench_lindblad import DRIVES
 from demol_compiler.model.device import load_device
 from demol_compiler.simulation import build_model, simulate, default_dt, trace_distance, parse_initial
-from demol_compiler.simulation.operators import lab_hamiltonian_parts, bare_energies, to_lab_frame
+from demol_compiler.physics.operators import lab_hamiltonian_parts, bare_energies, to_lab_frame
 from demol_compiler.pulses.tones import drive_from_packed
 
 levels = tuple(int(x) for x in sys.argv[1].split(',')) if len(sys.argv) > 1 else (5, 25)

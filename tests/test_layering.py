@@ -10,7 +10,7 @@ NUMPY_ONLY = [
     "demol_compiler", "demol_compiler.schedule", "demol_compiler.plugin", "demol_compiler.cli",
     "demol_compiler.model.device", "demol_compiler.model.envelopes", "demol_compiler.model.formats",
     "demol_compiler.physics.spectrum", "demol_compiler.physics.fit", "demol_compiler.physics.floquet",
-    "demol_compiler.simulation", "demol_compiler.simulation.operators", "demol_compiler.simulation.initial",
+    "demol_compiler.simulation", "demol_compiler.physics.operators", "demol_compiler.simulation.initial",
     "demol_compiler.simulation.backends", "demol_compiler.simulation.numba_runner", "demol_compiler.simulation.drives",
     "demol_compiler.pulses.sampling", "demol_compiler.pulses.reconstruction", "demol_compiler.readout",
     "demol_compiler.readout.analysis", "demol_compiler.calibration.store", "demol_compiler.pipeline.compiler",
@@ -56,3 +56,74 @@ def test_jax_runs_with_64_bit_floats_whichever_module_loads_it_first():
     out = _run("from demol_compiler.simulation.evolve import evolve; import jax.numpy as jnp; "
                "print(jnp.asarray(1.0).dtype, jnp.asarray(1.0 + 1j).dtype)")
     assert out == "float64 complex128"
+
+
+# The allowed arrows between the package's rooms (DESIGN.md, "Layers"): a room may import the
+# rooms listed for it and nothing else of the package. Shared foundations (conventions, errors,
+# jax64, extension_registry, the package root's version) are below every room.
+FOUNDATION = {"conventions", "errors", "jax64", "extension_registry", "(root)"}
+ALLOWED_ARROWS = {
+    "extension_registry": set(),
+    "model": set(),
+    "physics": {"model"},
+    "pulses": {"model"},
+    "simulation": {"model", "physics", "pulses"},
+    "readout": {"model", "physics", "pulses", "simulation"},
+    "calibration": {"model", "physics", "pulses", "simulation", "readout"},
+    "exports": {"model", "pulses"},
+    "pipeline": {"model", "physics", "pulses", "calibration"},
+    "stages": {"model", "physics", "pulses", "calibration", "pipeline"},
+    "plugin": {"model", "physics", "pulses", "pipeline", "stages"},
+    "verification": {"model", "physics", "pulses", "simulation", "readout"},
+    "schedule": {"model"},
+    "summary": {"model", "pulses"},
+    "cli": {"model", "physics", "pulses", "simulation", "readout", "calibration", "exports", "pipeline",
+            "verification", "schedule", "summary"},
+}
+
+
+def _package_arrows() -> dict[str, set[tuple[str, str]]]:
+    """room -> {(imported room, importing file)} over every import of the package, top-level or
+    inside functions (relative imports resolved)."""
+    import ast
+    import pathlib
+
+    root = pathlib.Path(__file__).resolve().parent.parent / "demol_compiler"
+    arrows: dict[str, set[tuple[str, str]]] = {}
+    for path in root.rglob("*.py"):
+        rel = path.relative_to(root).parts
+        room = rel[0].removesuffix(".py")
+        package = ["demol_compiler", *rel[:-1]]
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            targets = []
+            if isinstance(node, ast.ImportFrom):
+                base = package[:len(package) - node.level + 1] if node.level else []
+                module = ".".join(base + ([node.module] if node.module else []))
+                targets = [module]
+            elif isinstance(node, ast.Import):
+                targets = [alias.name for alias in node.names]
+            for module in targets:
+                parts = module.split(".")
+                if parts[0] != "demol_compiler":
+                    continue
+                target = parts[1] if len(parts) > 1 else "(root)"
+                if target != room:
+                    arrows.setdefault(room, set()).add((target, str(path.relative_to(root))))
+    return arrows
+
+
+def test_imports_between_rooms_follow_the_layer_table():
+    arrows = _package_arrows()
+    assert set(arrows) <= set(ALLOWED_ARROWS), f"rooms missing from the table: {set(arrows) - set(ALLOWED_ARROWS)}"
+    wrong = sorted(f"{file} imports {target}" for room, found in arrows.items() for target, file in found
+                   if target not in ALLOWED_ARROWS[room] | FOUNDATION)
+    assert not wrong, "imports against the layer table:\n" + "\n".join(wrong)
+    # the table itself has no cycle: a room never reaches itself through allowed arrows
+    for room in ALLOWED_ARROWS:
+        seen, todo = set(), list(ALLOWED_ARROWS[room])
+        while todo:
+            nxt = todo.pop()
+            assert nxt != room, f"the layer table has a cycle through {room}"
+            if nxt not in seen:
+                seen.add(nxt)
+                todo.extend(ALLOWED_ARROWS.get(nxt, ()))

@@ -22,9 +22,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..conventions import TWO_PI
+from ..physics.polarisability import polarisability
 from ..pulses.builders import EDGE_RISES, flat_top_tone
 
-__all__ = ["CANCEL_LEVELS", "conditional_tones", "polarisability", "analytic_cancel", "pointer_trajectory",
+__all__ = ["CANCEL_LEVELS", "conditional_tones", "analytic_cancel", "pointer_trajectory",
            "cancel_tone", "design_conditional_readout"]
 
 #: (N_q, N_r) of the linear-response runs that calibrate the cancel tone.
@@ -41,23 +42,6 @@ def conditional_tones(transmon_line: str, resonator_line: str, *, window: float,
     cc = flat_top_tone(resonator_line, "CD_cancel", cancel[0], window, frequency, t_rise, start=start, stop=stop,
                        phase=cancel[1])
     return cd, cc
-
-
-def polarisability(device, qubit: str, level: int, frequency, xp=np):
-    """x_s(w) = sum_m |<m|a+a^dag|s>|^2 2 w_ms / (w_ms^2 - w^2) (ns) of the bare Duffing
-    transmon in level s at drive frequency f (GHz): <a_q + a_q^dag> = -x_s E for a tone
-    E cos(w t) far from its transitions (linear response, no RWA). `xp` jax.numpy keeps it
-    differentiable in f; with numpy it returns a float."""
-    q = device.qubit(qubit)
-    n = np.arange(q.transmon.levels)
-    energies = q.transmon.omega * n + 0.5 * q.transmon.delta * n * (n - 1)
-    w = TWO_PI * frequency
-    total = 0.0
-    for m, element2 in ((level + 1, level + 1.0), (level - 1, float(level))):
-        if 0 <= m < q.transmon.levels:
-            w_ms = energies[m] - energies[level]
-            total = total + element2 * 2.0 * w_ms / (w_ms**2 - w**2)
-    return float(total) if xp is np else total
 
 
 def analytic_cancel(device, qubit: str, bright: int, *, amplitude: float, frequency: float) -> tuple[float, float]:
@@ -100,12 +84,12 @@ def cancel_tone(device, qubit: str, bright: int, *, window: float, start: float,
     q = device.qubit(qubit)
     nq = max(min(q.transmon.levels, levels[0]), bright + 2)
     model = build_model(device, qubit, (nq, min(q.resonator.levels, levels[1])))
-    xy, ro = q.line_for("transmon")[0], q.line_for("resonator")[0]
+    xy, ro = q.line_for("transmon")[0], q.line_for("readout")[0]
     cd, unit = conditional_tones(xy, ro, window=window, start=start, amplitude=amplitude, frequency=frequency,
                                  t_rise=t_rise, cancel=(_UNIT, 0.0))
     # calibrate once the pointer has rung up (1.5 field lifetimes into the plateau): later, the
     # shelved state's decay back to e moves the state average
-    t_mid = min(cd.envelope.t0 + 1.5 / (0.5 * q.resonator.kappa + 0.25 * q.resonator.gamma), cd.envelope.t1)
+    t_mid = min(cd.envelope.t0 + 1.5 / q.resonator_field_damping, cd.envelope.t1)
     states = ("g", {1: "e", 2: "f"}[bright])
     a = _pointer_mid(model, device, qubit, [cd], [], states, window, frequency, t_mid)
     b = _pointer_mid(model, device, qubit, [], [unit], states, window, frequency, t_mid)
@@ -129,7 +113,7 @@ def design_conditional_readout(device, qubit: str, transitions, *, window: float
     else:
         cancel = quick
     q = device.qubit(qubit)
-    cd, cc = conditional_tones(q.line_for("transmon")[0], q.line_for("resonator")[0], window=window, start=start,
+    cd, cc = conditional_tones(q.line_for("transmon")[0], q.line_for("readout")[0], window=window, start=start,
                                amplitude=amplitude, frequency=f_d, t_rise=t_rise, cancel=cancel)
     pulses = ((shelve_pulse,) if shelve_pulse is not None else ()) + (cd, cc)
     info = {"cancel_amplitude": cancel[0], "cancel_phase": cancel[1], "drive_frequency": f_d,

@@ -65,7 +65,7 @@ def initial_tones(conditional_pulses, transitions, resonator_line: str, window: 
 
 def stage1_parametrization(pulses, window: float, qubit, *, drive_max: float = DRIVE_MAX) -> StageParametrization:
     """Box bounds of the ansatz (module docstring); the shelving pulse is fixed."""
-    ro = qubit.line_for("resonator")[0]
+    ro = qubit.line_for("readout")[0]
     bounds = {
         "shelve_ef": ToneBounds(a_max=1.0, free=()),
         "CD": ToneBounds(a_max=drive_max, df=0.005, free=("amplitude", "length", "detuning")),
@@ -129,7 +129,7 @@ def optimise_readout(device, qubit: str, pulses, window: float, *, w_g: float = 
     q = device.qubit(qubit)
     param = stage1_parametrization(pulses, window, q, drive_max=drive_max)
     cost = readout_estimate_cost(param, ReadoutPhysics.of(device, qubit), transmon_line=q.line_for("transmon")[0],
-                                 resonator_line=q.line_for("resonator")[0], dt=dt, w_g=w_g, reset_weight=reset_weight,
+                                 resonator_line=q.line_for("readout")[0], dt=dt, w_g=w_g, reset_weight=reset_weight,
                                  decay_bins=decay_bins)
     start = cost.describe(param.x0())
     res = optimise(cost, maxiter=maxiter, seed=seed, jitter=jitter, checkpoint=checkpoint, progress=progress,

@@ -24,6 +24,8 @@ __all__ = [
     "ModeSpec",
     "TransmonSpec",
     "ResonatorSpec",
+    "FilterSpec",
+    "NOISE_KINDS",
     "MixerSpec",
     "CHANNEL_SEPARATOR",
     "ChannelSpec",
@@ -38,6 +40,11 @@ __all__ = [
 
 _BUILTIN_DIR = Path(__file__).resolve().parent.parent / "devices"
 
+#: How a mode's dephasing acts (docs/physics-conventions.md, "Two kinds of noise"): 'white' is
+#: the paper's bare (gamma/2) D[a^dag a]; 'low_frequency' dephases in the dressed basis of the
+#: drift Hamiltonian only, so it spreads phases but drives no transitions.
+NOISE_KINDS = ("white", "low_frequency")
+
 
 class ModeSpec(FrozenModel):
     """One bosonic mode. Give decay as `decay_rate` (kappa/2pi, GHz) or `t1` (ns, = 1/kappa),
@@ -51,6 +58,16 @@ class ModeSpec(FrozenModel):
     t1: float | None = Field(default=None, gt=0.0, description="1/kappa (ns)")
     dephasing_rate: float | None = Field(default=None, ge=0.0, description="gamma/2pi (GHz)")
     t2: float | None = Field(default=None, gt=0.0, description="coherence time T2 (ns)")
+    noise: Literal["white", "low_frequency"] = Field(
+        default="white",
+        description="dephasing spectrum: white (bare D[a^dag a], the paper's) or low_frequency (dressed basis, no transitions)")
+
+    @model_serializer(mode="wrap")
+    def _without_default_noise(self, handler):
+        data = handler(self)
+        if data.get("noise") == "white":  # specs and hashes without the field read as before
+            del data["noise"]
+        return data
 
     @model_validator(mode="after")
     def _one_of_each(self) -> "ModeSpec":
@@ -83,6 +100,12 @@ class ModeSpec(FrozenModel):
             return TWO_PI * self.dephasing_rate
         return max(0.0, 4.0 * (1.0 / self.t2 - 0.5 * self.kappa))  # type: ignore[operator]
 
+    @property
+    def field_damping(self) -> float:
+        """Decay rate of the mode's field <a> (1/ns): kappa/2 + gamma/4, also 1/T2 of its 0-1
+        coherence (each photon number's coherence with the next decays at this rate)."""
+        return 0.5 * self.kappa + 0.25 * self.gamma
+
 
 class TransmonSpec(ModeSpec):
     """Duffing transmon: H = w a^dag a + (delta/2) a^dag a^dag a a."""
@@ -96,7 +119,41 @@ class TransmonSpec(ModeSpec):
 
 
 class ResonatorSpec(ModeSpec):
-    """Linear readout resonator: H = w_r a_r^dag a_r."""
+    """Linear readout resonator: H = w_r a_r^dag a_r. With a Purcell filter its `decay_rate`
+    (or `t1`) is its internal loss, usually 0; its linewidth then comes through the filter."""
+
+
+class FilterSpec(FrozenModel):
+    """A Purcell-filter mode between the resonator and the feedline: H = w_f a_f^dag a_f
+    + J (a_r + a_r^dag)(a_f + a_f^dag) (no RWA), decay kappa_f D[a_f] into the line with its
+    thermal partner at the bath temperature. Units: GHz (f, kappa_f/2pi, J/2pi)."""
+
+    levels: int = Field(ge=2, le=60, description="truncation (number of Fock levels)")
+    frequency: float = Field(gt=0.0, le=1000.0, description="bare filter frequency f_f (GHz)")
+    decay_rate: float = Field(gt=0.0, le=10.0, description="kappa_f/2pi (GHz), its decay into the feedline")
+    coupling: float = Field(gt=0.0, le=10.0, description="J/2pi (GHz), resonator-filter coupling, no RWA")
+
+    @property
+    def omega(self) -> float:
+        """Bare angular frequency (rad/ns)."""
+        return TWO_PI * self.frequency
+
+    @property
+    def kappa(self) -> float:
+        """Decay rate kappa_f (1/ns) in kappa_f D[a_f]."""
+        return TWO_PI * self.decay_rate
+
+    @property
+    def j(self) -> float:
+        """Resonator-filter coupling J (rad/ns)."""
+        return TWO_PI * self.coupling
+
+    def effective_linewidth(self, resonator_frequency: float) -> float:
+        """kappa_eff/2pi (GHz) the filter gives a resonator at `resonator_frequency` (GHz):
+        4 J^2 kappa_f / (kappa_f^2 + 4 Delta^2), 4 J^2 / kappa_f at resonance (adiabatic
+        elimination of the filter, weak coupling J << kappa_f)."""
+        detuning = resonator_frequency - self.frequency
+        return 4.0 * self.coupling**2 * self.decay_rate / (self.decay_rate**2 + 4.0 * detuning**2)
 
 
 class MixerSpec(FrozenModel):
@@ -114,7 +171,8 @@ class LineSpec(FrozenModel):
     output with an LO) or `channels`, the instrument outputs its tones are split between (the
     line's own sample_rate/LO/band then only bound calibration; playback uses the channels)."""
 
-    target: Literal["transmon", "resonator"] = Field(description="the mode this line drives: transmon or resonator")
+    target: Literal["transmon", "resonator", "filter"] = Field(
+        description="the mode this line drives: transmon, resonator, or the Purcell filter (a feedline through the filter)")
     sample_rate: float = Field(gt=0.0, le=1000.0, description="AWG sample rate (GSa/s)")
     lo_frequency: float | None = Field(
         default=None, ge=0.0, le=1000.0,
@@ -153,12 +211,22 @@ class LineSpec(FrozenModel):
 
 
 class QubitSpec(FrozenModel):
-    """A transmon, its readout resonator, their coupling and the two drive lines."""
+    """A transmon, its readout resonator (and optionally a Purcell filter), their couplings and
+    the two drive lines: one on the transmon and one readout line, on the resonator or the filter."""
 
     transmon: TransmonSpec
     resonator: ResonatorSpec
     coupling: float = Field(gt=0.0, le=100.0, description="g/2pi (GHz), dipole, no RWA")
+    purcell_filter: FilterSpec | None = Field(
+        default=None, description="a Purcell-filter mode between the resonator and its feedline")
     lines: dict[str, LineSpec]
+
+    @model_serializer(mode="wrap")
+    def _without_unset_filter(self, handler):
+        data = handler(self)
+        if data.get("purcell_filter", 0) is None:  # specs and hashes without a filter read as before
+            del data["purcell_filter"]
+        return data
 
     @model_validator(mode="after")
     def _lines(self) -> "QubitSpec":
@@ -167,9 +235,13 @@ class QubitSpec(FrozenModel):
                 raise ValueError(f"line name {name!r} must not contain {CHANNEL_SEPARATOR!r} "
                                  "(it separates a line from its channel in schedule files)")
         targets = [line.target for line in self.lines.values()]
-        for needed in ("transmon", "resonator"):
-            if targets.count(needed) != 1:
-                raise ValueError(f"needs exactly one line with target '{needed}', found {targets.count(needed)}")
+        if targets.count("transmon") != 1:
+            raise ValueError(f"needs exactly one line with target 'transmon', found {targets.count('transmon')}")
+        readout = targets.count("resonator") + targets.count("filter")
+        if readout != 1:
+            raise ValueError(f"needs exactly one readout line (target 'resonator' or 'filter'), found {readout}")
+        if "filter" in targets and self.purcell_filter is None:
+            raise ValueError("a line targets the filter but the qubit declares no purcell_filter")
         return self
 
     @property
@@ -178,11 +250,33 @@ class QubitSpec(FrozenModel):
         return TWO_PI * self.coupling
 
     def line_for(self, target: str) -> tuple[str, LineSpec]:
-        """The (name, spec) of the line driving `target` ('transmon' or 'resonator')."""
+        """The (name, spec) of the line driving `target`: 'transmon', or 'readout' for the
+        readout line (whether it drives the resonator or its filter)."""
+        wanted = ("resonator", "filter") if target == "readout" else (target,)
         for name, line in self.lines.items():
-            if line.target == target:
+            if line.target in wanted:
                 return name, line
         raise SpecError(f"no line drives the {target}")  # unreachable after validation
+
+    @property
+    def resonator_linewidth(self) -> float:
+        """The resonator's energy decay rate (1/ns): its own kappa plus, with a filter, the
+        adiabatic-elimination rate 2 pi kappa_eff/2pi of `FilterSpec.effective_linewidth`."""
+        if self.purcell_filter is None:
+            return self.resonator.kappa
+        return self.resonator.kappa + TWO_PI * self.purcell_filter.effective_linewidth(self.resonator.frequency)
+
+    @property
+    def resonator_field_damping(self) -> float:
+        """Decay rate of the resonator field <a_r> (1/ns): linewidth/2 + gamma_r/4."""
+        if self.purcell_filter is None:
+            return self.resonator.field_damping
+        return 0.5 * self.resonator_linewidth + 0.25 * self.resonator.gamma
+
+    @property
+    def readout_target(self) -> str:
+        """The mode the readout line drives: 'resonator' or 'filter'."""
+        return self.line_for("readout")[1].target
 
 
 class PipelineConfig(FrozenModel):
@@ -219,6 +313,11 @@ class DeviceSpec(FrozenModel):
             thermal_occupation(q.transmon.frequency, self.bath_temperature),
             thermal_occupation(q.resonator.frequency, self.bath_temperature),
         )
+
+    def filter_occupation(self, qubit: str) -> float:
+        """n_th of the Purcell filter of `qubit` at the bath temperature (0 without a filter)."""
+        f = self.qubit(qubit).purcell_filter
+        return 0.0 if f is None else thermal_occupation(f.frequency, self.bath_temperature)
 
     def canonical_json(self, exclude: tuple[str, ...] = (), channels: bool = True) -> str:
         """Deterministic JSON of the spec (sorted keys) without the top-level fields `exclude`
@@ -263,7 +362,7 @@ def _times_comment(mode: "ModeSpec", key: str) -> str:
     """T1 = 1/kappa and T2 = 1/(kappa/2 + gamma/4) of a mode, for its rate fields' comments."""
     if key in ("decay_rate", "t1"):
         return f"; T1 = {1e-3 / mode.kappa:.4g} us" if mode.kappa > 0 else "; no decay"
-    rate = 0.5 * mode.kappa + 0.25 * mode.gamma
+    rate = mode.field_damping
     return f"; T2 = {1e-3 / rate:.4g} us (0-1 coherence)" if rate > 0 else ""
 
 

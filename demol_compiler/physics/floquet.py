@@ -18,7 +18,7 @@ from scipy.optimize import minimize_scalar
 
 from ..conventions import TWO_PI
 from ..model.device import DeviceSpec
-from ..simulation.operators import drive_operators
+from .operators import drive_operators
 from .spectrum import drift_hamiltonian, dressed_spectrum
 
 __all__ = ["FloquetResonance", "one_period_propagator", "quasienergies", "sideband_resonance", "stark_shifted_transition"]

@@ -2,7 +2,7 @@
 
 H_drift = w_q a_q^dag a_q + (delta/2) a_q^dag^2 a_q^2 + w_r a_r^dag a_r
           + g (a_q + a_q^dag)(a_r + a_r^dag)        (rad/ns, hbar = 1),
-built by the simulator's operator module (`simulation.operators`, numpy only), so the spectrum
+built by the model's operator module (`physics.operators`, numpy only), so the spectrum
 and the dynamics share one model.
 Basis: flattened index n_q * N_r + n_r. Dressed states are labelled by the bare state
 |n_q, n_r> they overlap most (a one-to-one assignment). Reported frequencies are in GHz.
@@ -17,7 +17,7 @@ from scipy.optimize import linear_sum_assignment
 
 from ..conventions import TWO_PI
 from ..model.device import DeviceSpec
-from ..simulation.operators import build_model, drive_operators, lab_hamiltonian_parts
+from .operators import build_model, drive_operators, lab_hamiltonian_parts
 
 __all__ = [
     "drift_hamiltonian",
@@ -32,7 +32,7 @@ __all__ = [
 
 def drift_hamiltonian(device: DeviceSpec, qubit: str, levels: tuple[int, int] | None = None) -> np.ndarray:
     """Dense real symmetric H_drift (rad/ns) of `qubit` at truncation (N_q, N_r): the simulator's
-    own (`simulation.operators.lab_hamiltonian_parts`)."""
+    own (`physics.operators.lab_hamiltonian_parts`)."""
     return lab_hamiltonian_parts(build_model(device, qubit, levels))[0]
 
 

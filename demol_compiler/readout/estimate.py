@@ -25,7 +25,7 @@ fixed sequence of transmon levels (e.g. e throughout, or e then f after the shel
 with a probability; means and variances of S are mixed by the law of total variance.
 
 Transmon-line tones near the resonator (the conditional-displacement readout) enter through
-the transmon's linear polarisability x_s (calibration/conditional.py): in level s a tone
+the transmon's linear polarisability x_s (physics/polarisability.py): in level s a tone
 E cos(w t) gives <X_q> = -x_s(w) E cos(w t), hence the resonator drive -g x_s E cos(w t), so
 every branch carries its own drive. Qubit transitions during the window are branches too:
 each prepared level makes at most one transition, down or up, at the rate out of its
@@ -44,6 +44,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+
+from ..physics.polarisability import polarisability
 
 def _jnp():
     from ..jax64 import jnp
@@ -166,7 +168,7 @@ def dressed_transition_rates(device, qubit: str, levels: tuple[int, int] | None 
     3.1e-4 /ns and f -> level 3 at 1.8e-3 /ns. Linear in n to a few % up to 3 photons.
     `spec`: the DressedSpectrum at `levels`, if the caller has it."""
     from ..physics.spectrum import dressed_spectrum
-    from ..simulation.operators import build_model, collapse_operators
+    from ..physics.operators import build_model, collapse_operators
 
     spec = spec or dressed_spectrum(device, qubit, levels)
     ops = collapse_operators(build_model(device, qubit, spec.levels))
@@ -259,7 +261,7 @@ def _tones(device, qubit: str, pulses, duration: float, dt: float):
     from ..pulses.tones import pack_pulses
 
     q = device.qubit(qubit)
-    ro, xy = q.line_for("resonator")[0], q.line_for("transmon")[0]
+    ro, xy = q.line_for("readout")[0], q.line_for("transmon")[0]
     tau = midpoint_grid(duration, dt)
 
     def drive(tones):
@@ -311,8 +313,7 @@ class ReadoutPhysics:
         return int(self.detuning.shape[0])
 
     def polarisability(self, level: int, frequency, xp=np):
-        from ..calibration.conditional import polarisability
-
+        """x_s (ns) of `level` at `frequency` (GHz), `physics.polarisability`."""
         return polarisability(self.device, self.qubit, level, frequency, xp=xp)
 
 

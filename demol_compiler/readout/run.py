@@ -125,7 +125,7 @@ def run_readout(
 
     from ..simulation.drives import drives_from_schedule
     from ..simulation.initial import initial_ket
-    from ..simulation.operators import build_model
+    from ..physics.operators import build_model
     from .sse import SSEIntegrator
     from .sse_problem import Measurement, TimeGrid, trajectory_keys
 

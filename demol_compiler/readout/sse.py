@@ -2,7 +2,7 @@
 integrator (jax; the fused CPU kernel is `sse_fused`). The problem it solves (measurement,
 time grid, records, PRNG keys) is `sse_problem`.
 
-Physics: the lab-frame model of `demol_compiler.simulation.operators` (Eqs. 1-3, no RWA),
+Physics: the lab-frame model of `demol_compiler.physics.operators` (Eqs. 1-3, no RWA),
 written in the interaction picture of the bare H0 like the Lindblad solver:
     H_I(t) = g X_q(t) X_r(t) + Omega_q(t) X_q(t) + Omega_r(t) X_r(t)   (+ optional static
              diagonal `extra_diag`, used only by the analytic tests),
@@ -50,7 +50,7 @@ import numpy as np
 
 from ..jax64 import jax, jnp
 from ..simulation.drives import drive_values
-from ..simulation.operators import LindbladModel
+from ..physics.operators import LindbladModel
 
 from .sse_ops import axpy, lower_op, raise_op, scaled, x_act
 from .sse_problem import THRESHOLD_STREAM, Measurement, TimeGrid, Trajectories

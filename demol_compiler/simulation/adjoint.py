@@ -28,7 +28,7 @@ import numpy as np
 from . import tableau as tb
 from .drives import split_drive
 from .numba_runner import kernel_constants
-from .operators import LindbladModel
+from ..physics.operators import LindbladModel
 
 __all__ = ["AdjointGradient", "value_and_grad", "time_grid", "SEGMENT_STEPS"]
 

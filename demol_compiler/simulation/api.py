@@ -15,7 +15,7 @@ import numpy as np
 
 from .drives import max_drive_frequency, split_drive
 from .initial import parse_initial
-from .operators import LindbladModel, to_lab_frame
+from ..physics.operators import LindbladModel, to_lab_frame
 from .result import SimulationResult, observables_numpy
 
 __all__ = ["simulate", "default_dt", "fastest_frequency", "DT_PHASE", "trace_distance"]

@@ -26,7 +26,7 @@ import numpy as np
 
 from ..extension_registry import ExtensionRegistry
 from .numba_runner import runner_for_this_thread, team_size, thread_cap
-from .operators import LindbladModel
+from ..physics.operators import LindbladModel
 from .result import observables_numpy
 
 __all__ = ["ENTRY_POINT_GROUP", "ENV_BACKEND", "BatchJob", "SimulatorBackend", "register_backend", "unregister_backend",

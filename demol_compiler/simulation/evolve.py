@@ -12,7 +12,7 @@ from ..jax64 import jnp
 
 from .drives import split_drive
 from .integrate import make_chunk
-from .operators import LindbladModel, to_lab_frame
+from ..physics.operators import LindbladModel, to_lab_frame
 
 __all__ = ["evolve"]
 

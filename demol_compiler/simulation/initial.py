@@ -15,7 +15,7 @@ import re
 
 import numpy as np
 
-from .operators import LindbladModel, bare_energies, lab_hamiltonian_parts
+from ..physics.operators import LindbladModel, bare_energies, lab_hamiltonian_parts
 
 __all__ = ["LEVEL_NAMES", "RESIDUAL_F", "parse_initial", "ket", "superposition", "initial_ket"]
 

@@ -16,7 +16,7 @@ from ..jax64 import jax, jnp
 
 from . import tableau as tb
 from .drives import DriveKind
-from .operators import LindbladModel
+from ..physics.operators import LindbladModel
 from .rhs import make_rhs
 
 __all__ = ["observables", "make_interval", "make_chunk"]

@@ -11,7 +11,7 @@ import threading
 import numpy as np
 
 from . import tableau as tb
-from .operators import LindbladModel, dissipator_diagonal, jump_rates
+from ..physics.operators import LindbladModel, dissipator_diagonal, jump_rates
 
 __all__ = ["ENV_THREADS", "MAX_TEAM", "MIN_TEAM_ROWS", "thread_cap", "core_budget", "team_size", "kernel_constants",
            "NumbaRunner", "runner_for_this_thread"]

@@ -23,7 +23,7 @@ lax = jax.lax
 
 BARRIER = lax.optimization_barrier
 
-from .operators import LindbladModel, dissipator_diagonal, jump_rates
+from ..physics.operators import LindbladModel, dissipator_diagonal, jump_rates
 
 __all__ = ["make_rhs", "hamiltonian_action"]
 

@@ -102,10 +102,10 @@ def design(qubit, transitions, *, window: float, photons: float, t_rise: float, 
            shelve: bool = True, shelve_duration: float = DEFAULT_SHELVE_DURATION, regularisation: float = 1e-3):
     """QR, RR_g, RR_e tones on the resonator line (see module docstring), preceded by the ef
     shelving pulse on the transmon line when `shelve`; returns PulseEvents."""
-    damping = 0.5 * qubit.resonator.kappa + 0.25 * qubit.resonator.gamma
+    damping = qubit.resonator_field_damping
     f_bright = transitions.resonator_f if shelve else transitions.resonator_e
     f_drive = 0.5 * (transitions.resonator_g + f_bright)
-    line = qubit.line_for("resonator")[0]
+    line = qubit.line_for("readout")[0]
     shelving = (shelve_tone(qubit.line_for("transmon")[0], transitions, shelve_duration),) if shelve else ()
     qr_start = QR_START_FRACTION * shelve_duration if shelve else 0.0
     # QR amplitude from the steady state |beta| = E / (2 |i D + damping|): `photons` = |beta|^2

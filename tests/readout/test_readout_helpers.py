@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from demol_compiler.simulation.operators import LindbladModel, bare_energies
+from demol_compiler.physics.operators import LindbladModel, bare_energies
 
 TWO_PI = 2.0 * np.pi
 
@@ -35,7 +35,7 @@ def qutip_ops(model):
 
     aq = qt.tensor(qt.destroy(model.n_q), qt.qeye(model.n_r))
     ar = qt.tensor(qt.qeye(model.n_q), qt.destroy(model.n_r))
-    from demol_compiler.simulation.operators import collapse_operators, lab_hamiltonian_parts
+    from demol_compiler.physics.operators import collapse_operators, lab_hamiltonian_parts
 
     h_drift, x_q, x_r = lab_hamiltonian_parts(model)
     dims = [[model.n_q, model.n_r], [model.n_q, model.n_r]]

@@ -9,7 +9,7 @@ import pytest
 from demol_compiler.model.device import load_device
 from demol_compiler.simulation import build_model, parse_initial
 from demol_compiler.simulation import tableau as tb
-from demol_compiler.simulation.operators import (
+from demol_compiler.physics.operators import (
     bare_energies,
     collapse_operators,
     lab_hamiltonian_parts,
