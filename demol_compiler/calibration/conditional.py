@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..conventions import TWO_PI
+from ..physics.linewidths import resonator_field_damping
 from ..physics.polarisability import polarisability
 from ..pulses.builders import EDGE_RISES, flat_top_tone
 
@@ -89,7 +90,7 @@ def cancel_tone(device, qubit: str, bright: int, *, window: float, start: float,
                                  t_rise=t_rise, cancel=(_UNIT, 0.0))
     # calibrate once the pointer has rung up (1.5 field lifetimes into the plateau): later, the
     # shelved state's decay back to e moves the state average
-    t_mid = min(cd.envelope.t0 + 1.5 / q.resonator_field_damping, cd.envelope.t1)
+    t_mid = min(cd.envelope.t0 + 1.5 / resonator_field_damping(q), cd.envelope.t1)
     states = ("g", {1: "e", 2: "f"}[bright])
     a = _pointer_mid(model, device, qubit, [cd], [], states, window, frequency, t_mid)
     b = _pointer_mid(model, device, qubit, [], [unit], states, window, frequency, t_mid)

@@ -147,7 +147,26 @@ def _device_header(device) -> str:
         tr = transitions(device, name)
         lines.append(f"#   {name}: f_ge {tr.ge:.6f}, f_ef {tr.ef:.6f}, resonator with the qubit in g / e "
                      f"{tr.resonator_g:.6f} / {tr.resonator_e:.6f} GHz, chi/2pi = (f_r|e - f_r|g)/2 {1e3 * tr.chi:.4f} MHz")
+        lines.extend(_decay_lines(device, name))
     return "\n".join(lines) + "\n"
+
+
+def _decay_lines(device, name: str) -> list[str]:
+    """The resonator's dressed linewidth and the transmon's T1 of the model (physics.linewidths)."""
+    from ..physics.linewidths import decay_rates
+
+    rates = decay_rates(device, name)
+    width = f"{1e3 * rates.linewidth_ghz('g'):.4f} / {1e3 * rates.linewidth_ghz('e'):.4f} MHz"
+    filt = device.qubit(name).purcell_filter
+    if filt is None:
+        return [f"#   {name}: resonator linewidth kappa/2pi (dressed, g / e) {width}; T1 of the dressed |e> "
+                f"{1e-3 * rates.t1:.4g} us (intrinsic, Purcell and dephasing-driven decay)"]
+    weak = 1e3 * 4.0 * filt.coupling**2 / filt.decay_rate
+    return [f"#   {name}: Purcell filter {filt.frequency:.6f} GHz, kappa_f/2pi {1e3 * filt.decay_rate:.4g} MHz, "
+            f"J/2pi {1e3 * filt.coupling:.4g} MHz: resonator linewidth kappa_eff/2pi 4J^2/kappa_f {weak:.4f} MHz "
+            f"(weak coupling, at resonance), dressed (g / e) {width}",
+            f"#   {name}: T1 of the dressed |e> {1e-3 * rates.t1:.4g} us with the filter, "
+            f"{1e-3 * rates.t1_without_filter:.4g} us with the same linewidth straight into the line (no filter)"]
 
 
 def _cmd_plugins(args: argparse.Namespace) -> int:

@@ -259,21 +259,6 @@ class QubitSpec(FrozenModel):
         raise SpecError(f"no line drives the {target}")  # unreachable after validation
 
     @property
-    def resonator_linewidth(self) -> float:
-        """The resonator's energy decay rate (1/ns): its own kappa plus, with a filter, the
-        adiabatic-elimination rate 2 pi kappa_eff/2pi of `FilterSpec.effective_linewidth`."""
-        if self.purcell_filter is None:
-            return self.resonator.kappa
-        return self.resonator.kappa + TWO_PI * self.purcell_filter.effective_linewidth(self.resonator.frequency)
-
-    @property
-    def resonator_field_damping(self) -> float:
-        """Decay rate of the resonator field <a_r> (1/ns): linewidth/2 + gamma_r/4."""
-        if self.purcell_filter is None:
-            return self.resonator.field_damping
-        return 0.5 * self.resonator_linewidth + 0.25 * self.resonator.gamma
-
-    @property
     def readout_target(self) -> str:
         """The mode the readout line drives: 'resonator' or 'filter'."""
         return self.line_for("readout")[1].target

@@ -8,9 +8,20 @@ A measured qubit section (`measured:` beside `transmon`/`resonator` levels and t
   anharmonicity         dressed f_ef - f_ge (GHz, negative)
   resonator_frequency   dressed resonator frequency with the qubit in g (GHz)
   chi                   (f_r|e - f_r|g) / 2 (GHz)   or   resonator_frequency_e (GHz)
-  t1, t2 (or t2_star)   transmon T1 and T2 (ns); t2 = 2 T1 means no pure dephasing
-  resonator_linewidth   kappa_r / 2pi (GHz)         or   resonator_t1 (ns, = 1 / kappa_r)
+  t1, t2 (or t2_star)   transmon T1 and T2 (ns) as measured: the total decay of the dressed |e>,
+                        Purcell decay through the resonator (and filter) included; t2 = 2 T1
+                        means no pure dephasing
+  resonator_linewidth   kappa_r / 2pi (GHz)         or   resonator_t1 (ns, = 1 / kappa_r); with a
+                        filter, the resonator's measured (dressed) linewidth kappa_eff / 2pi
   resonator_dephasing_rate   gamma_r / 2pi (GHz), optional (default 0)
+  filter_frequency, filter_linewidth   a Purcell filter's frequency and kappa_f / 2pi (GHz),
+                        optional; with them the fit solves for the resonator-filter coupling J
+                        that gives the measured kappa_eff (mean over g and e) and sets the
+                        resonator's internal loss to 0
+The transmon's intrinsic decay rate is solved so that the model's dressed T1
+(`physics.linewidths.decay_rates`) equals the measured one; its dephasing rate so that
+1/T2 = 1/(2 T1) + gamma_q/4 with the measured T1. A measured T1 longer than the model's own
+Purcell limit is refused.
 and at the top level either bath_temperature (K) or residual_excited_population (the thermal
 P_e of the first measured qubit's transmon, as a two-level thermal state at the model's
 convention: n_th at the bare transmon frequency). Units: GHz, ns, K.
@@ -42,7 +53,14 @@ MEASURED_FIELDS = {
     "resonator_linewidth": "kappa_r / 2pi (GHz)",
     "resonator_t1": "1 / kappa_r (ns)",
     "resonator_dephasing_rate": "gamma_r / 2pi (GHz)",
+    "filter_frequency": "Purcell filter frequency (GHz)",
+    "filter_linewidth": "Purcell filter kappa_f / 2pi (GHz)",
 }
+
+#: Filter levels when the spec's qubit has no purcell_filter section to take them from.
+DEFAULT_FILTER_LEVELS = 4
+#: Relative accuracy of the solved decay rates (T1 within 1e-9 relative of the measured one).
+RATE_TOLERANCE = 1e-9
 
 #: Largest residual (GHz) of a fitted frequency: 1 Hz. A bare model that cannot reach it does not
 #: reproduce the measurement.
@@ -118,7 +136,8 @@ def _targets(measured: dict, source: str) -> dict[str, float]:
 
 
 def _rates(measured: dict, source: str) -> tuple[dict, dict]:
-    """(transmon, resonator) rate fields of the spec from the measured times and widths."""
+    """(measured transmon {t1, t2} in ns, resonator rate fields of the spec) from the measured
+    times and widths; the transmon's rates are solved after the frequency fit (`_solve_decay`)."""
     t1 = _number(measured, "t1", source, positive=True)
     if t1 is None:
         raise SpecError(f"{source}: measured.t1: missing (transmon T1, ns)")
@@ -132,7 +151,73 @@ def _rates(measured: dict, source: str) -> tuple[dict, dict]:
     resonator["dephasing_rate"] = _number(measured, "resonator_dephasing_rate", source) or 0.0
     if resonator["dephasing_rate"] < 0:
         raise SpecError(f"{source}: measured.resonator_dephasing_rate: must be >= 0")
+    has_filter = [k in measured for k in ("filter_frequency", "filter_linewidth")]
+    if any(has_filter) and not all(has_filter):
+        raise SpecError(f"{source}: measured: give both filter_frequency and filter_linewidth (or neither)")
+    if all(has_filter):
+        resonator["filter"] = (_number(measured, "filter_frequency", source, positive=True),
+                               _number(measured, "filter_linewidth", source, positive=True))
     return {"t1": t1, "t2": t2}, resonator
+
+
+def _solve_decay(doc: dict, name: str, times: dict, resonator: dict, source: str) -> dict:
+    """Spec data `doc` with qubit `name`'s filter coupling J (when it has a measured filter),
+    transmon decay_rate and dephasing_rate solved from the measured linewidth, T1 and T2."""
+    from scipy.optimize import brentq
+
+    from ..conventions import TWO_PI
+    from .linewidths import decay_rates
+
+    doc = copy.deepcopy(doc)
+    q = doc["qubits"][name]
+    where = f"{source}: qubits.{name}"
+    q["transmon"].update(decay_rate=0.0, dephasing_rate=0.0)
+
+    def spec():
+        return device_from_data(doc, source)
+
+    if "filter" in resonator:
+        f_f, kappa_f = resonator["filter"]
+        target = resonator.pop("decay_rate", None)
+        if target is None:
+            target = 1.0 / (TWO_PI * resonator.pop("t1"))
+        levels = (q.get("purcell_filter") or {}).get("levels", DEFAULT_FILTER_LEVELS)
+        q["resonator"].update({k: v for k, v in resonator.items() if k != "filter"}, decay_rate=0.0)
+        q["resonator"].pop("t1", None)
+
+        def width_error(j):
+            q["purcell_filter"] = {"levels": levels, "frequency": f_f, "decay_rate": kappa_f, "coupling": j}
+            rates = decay_rates(spec(), name)
+            return 0.5 * (rates.linewidth_ghz("g") + rates.linewidth_ghz("e")) - target
+
+        j_max = 0.2499 * kappa_f  # overdamped resonator-filter pair: J < kappa_f / 4
+        if width_error(j_max) < 0:
+            raise SpecError(f"{where}: measured resonator_linewidth {target} GHz is more than a filter of "
+                            f"linewidth {kappa_f} GHz at {f_f} GHz can give (J < kappa_f/4); check both linewidths")
+        width_error(brentq(width_error, 1e-9, j_max, xtol=1e-14, rtol=1e-13))
+    t1, t2 = times["t1"], times["t2"]
+    pure = 1.0 / t2 - 0.5 / t1  # 1/T2 = 1/(2 T1) + gamma/4, both as measured; first, as its
+    q["transmon"]["dephasing_rate"] = max(0.0, 4.0 * pure) / TWO_PI  # white part also drives decay
+    purcell = decay_rates(spec(), name).transmon_decay
+    if purcell >= 1.0 / t1:
+        raise SpecError(f"{where}: measured.t1 = {t1:.6g} ns is longer than the model's own Purcell limit "
+                        f"T1 = {1.0 / purcell:.6g} ns (decay through the resonator{' and filter' if 'filter' in resonator else ''}, "
+                        "and transitions any white dephasing drives); a measured T1 includes that decay, so check "
+                        "the coupling, detuning, linewidths and noise kinds")
+
+    def t1_error(rate):
+        q["transmon"]["decay_rate"] = rate
+        return decay_rates(spec(), name).transmon_decay - 1.0 / t1
+
+    hi = 2.0 / (TWO_PI * t1)
+    # the transmon's loss moves the dressed linewidth slightly (and J the T1): alternate to convergence
+    for _ in range(3 if "filter" in resonator else 1):
+        t1_error(brentq(t1_error, 0.0, hi, xtol=1e-18, rtol=RATE_TOLERANCE))
+        if "filter" in resonator:
+            width_error(brentq(width_error, 1e-9, j_max, xtol=1e-14, rtol=1e-13))
+    if "filter" in resonator:
+        t1_error(brentq(t1_error, 0.0, hi, xtol=1e-18, rtol=RATE_TOLERANCE))
+    return doc
 
 
 def _temperature(data: dict, f_ge: float, source: str) -> float:
@@ -205,8 +290,12 @@ def fit_device(data: dict, source: str = "measured spec") -> FitResult:
             for key in ("frequency", "anharmonicity", "decay_rate", "t1", "dephasing_rate", "t2"):
                 q[mode].pop(key, None)
         q.pop("coupling", None)
-        q["transmon"].update(transmon_rates)
-        q["resonator"].update(resonator_rates)
+        q["transmon"].update(decay_rate=0.0, dephasing_rate=0.0)  # solved after the frequencies
+        q["resonator"].update({k: v for k, v in resonator_rates.items() if k != "filter"})
+        if "filter" in resonator_rates:  # the spectrum does not see the filter: a placeholder J
+            f_f, kappa_f = resonator_rates["filter"]
+            levels = (q.get("purcell_filter") or {}).get("levels", DEFAULT_FILTER_LEVELS)
+            q["purcell_filter"] = {"levels": levels, "frequency": f_f, "decay_rate": kappa_f, "coupling": 0.1 * kappa_f}
         want = np.array([targets[k] for k in _FREQUENCIES])
 
         def spec_of(p):
@@ -235,6 +324,7 @@ def fit_device(data: dict, source: str = "measured spec") -> FitResult:
                             f"values (best fit: {bad}); check chi's sign against the qubit-resonator detuning, "
                             "and that chi is half the dispersive pull")
         doc = _with_bare(doc, name, sol.x)
+        doc = _solve_decay(doc, name, transmon_rates, dict(resonator_rates), f"{source}")
     # the model's thermal occupations use the bare frequencies (DeviceSpec.thermal_occupations)
     doc["bath_temperature"] = _temperature(data, doc["qubits"][first]["transmon"]["frequency"], source)
     return FitResult(device_from_data(doc, source), residuals)

@@ -31,9 +31,14 @@ __all__ = [
 
 
 def drift_hamiltonian(device: DeviceSpec, qubit: str, levels: tuple[int, int] | None = None) -> np.ndarray:
-    """Dense real symmetric H_drift (rad/ns) of `qubit` at truncation (N_q, N_r): the simulator's
-    own (`physics.operators.lab_hamiltonian_parts`)."""
-    return lab_hamiltonian_parts(build_model(device, qubit, levels))[0]
+    """Dense real symmetric H_drift (rad/ns) of the transmon-resonator pair of `qubit` at
+    truncation (N_q, N_r): the simulator's own (`physics.operators.lab_hamiltonian_parts`). A
+    Purcell filter is left out: it is overdamped and acts as the resonator's linewidth
+    (`physics.linewidths`), not as a level of the spectrum."""
+    if levels is None:
+        q = device.qubit(qubit)
+        levels = (q.transmon.levels, q.resonator.levels)
+    return lab_hamiltonian_parts(build_model(device, qubit, (levels[0], levels[1], 1)))[0]
 
 
 @dataclass(frozen=True)

@@ -31,25 +31,31 @@ def _as_pair(drives) -> tuple[Any, Any]:
     if drives is None:
         return None, None
     if isinstance(drives, dict):
-        unknown = set(drives) - {"transmon", "resonator"}
-        if unknown:
-            raise ValueError(f"drives: unknown targets {sorted(unknown)}; use 'transmon' and 'resonator'")
-        return drives.get("transmon"), drives.get("resonator")
+        unknown = set(drives) - {"transmon", "resonator", "filter"}
+        if unknown or {"resonator", "filter"} <= set(drives):
+            raise ValueError(f"drives: targets {sorted(drives)}; use 'transmon' and one readout drive, "
+                             "'resonator' (or 'filter', the same readout line on a filter device)")
+        return drives.get("transmon"), drives.get("resonator", drives.get("filter"))
     q, r = drives
     return q, r
 
 
 def fastest_frequency(model: LindbladModel, drives=None, window: tuple[float, float] | None = None) -> float:
     """Largest angular frequency (rad/ns) of any phase in the interaction-picture H_I(t):
-    the counter-rotating coupling w_01 + w_r and each drive carrier plus its mode's frequency;
+    the counter-rotating couplings w_01 + w_r (and w_r + w_f with a filter) and each drive carrier
+    plus its mode's frequency;
     window (t0, t1) ns: only the drive content played inside it (`max_drive_frequency`)."""
     dq, dr = _as_pair(drives)
     w_q_max = float(np.max(np.abs(model.transmon_transitions())))
     candidates = [w_q_max + model.omega_r]
+    w_ro = model.omega_r
+    if model.has_filter:
+        candidates.append(model.omega_r + model.omega_f)
+        w_ro = model.omega_f if model.readout_mode == "filter" else model.omega_r
     if dq is not None:
         candidates.append(max_drive_frequency(dq, window) + w_q_max)
     if dr is not None:
-        candidates.append(max_drive_frequency(dr, window) + model.omega_r)
+        candidates.append(max_drive_frequency(dr, window) + w_ro)
     return max(candidates)
 
 
@@ -137,6 +143,7 @@ def simulate(
     """Integrate the lab-frame Lindblad equation from t = 0 to `t_stop` (ns).
 
     drives: {'transmon': d_q, 'resonator': d_r} (or a pair), each a packed (n, 9) tone array
+        (the readout drive d_r acts on the mode the readout line targets, model.readout_mode)
         (rad/ns, ns; a leading axis (B, n, 9) batches parameter sets), a PiecewiseDrive, or None.
     initial: a label ('g', 'e', 'e+0.1f', ...), an array, or a list of them (a batch).
     dt: step (ns), rounded down so that every observation interval holds a whole number of
@@ -153,7 +160,7 @@ def simulate(
     t0 = time.perf_counter()
     from .backends import resolve_backend
 
-    backend = resolve_backend(backend)
+    backend = resolve_backend(backend, model)
     if t_stop <= 0.0:
         raise ValueError(f"t_stop must be positive, got {t_stop} ns")
     dq, dr = _as_pair(drives)
@@ -178,7 +185,7 @@ def simulate(
                 batch = nb
             elif nb != batch:
                 raise ValueError(f"batch mismatch: {batch} initial states but {nb} parameter sets")
-    rho0 = rho0.reshape(batch, model.n_q, model.n_r, model.n_q, model.n_r)
+    rho0 = rho0.reshape((batch,) + model.state_shape)
 
     n_obs = 1 if observe_every is None else max(1, int(round(t_stop / observe_every)))
     dt_max = default_dt(model, (dq, dr)) if dt is None else float(dt)
@@ -200,7 +207,8 @@ def simulate(
     elif not with_err:
         err = None
     final = to_lab_frame(model, final_i, t_stop)
-    reduced = np.einsum("bimjm->bij", final.reshape(batch, model.n_q, model.n_r, model.n_q, model.n_r))
+    rest = model.dim // model.n_q
+    reduced = np.einsum("bimjm->bij", final.reshape(batch, model.n_q, rest, model.n_q, rest))
 
     # observables at t = 0 from the initial state, then after every interval
     obs0 = observables_numpy(model, rho0)

@@ -81,6 +81,10 @@ class SimulatorBackend:
     def unavailable(self) -> str | None:
         return None
 
+    def unsupported(self, model: LindbladModel) -> str | None:
+        """None when this backend solves `model`, else why not (e.g. a filter mode)."""
+        return None
+
     def workers(self, batch: int) -> int:
         return 1
 
@@ -155,6 +159,12 @@ class NumbaBackend(SimulatorBackend):
 
     def unavailable(self) -> str | None:
         return None if numba_available() else 'backend "numba" needs numba: pip install "demol-compiler[fast]" (or pip install numba)'
+
+    def unsupported(self, model: LindbladModel) -> str | None:
+        if model.two_mode:
+            return None
+        return (f"backend \"numba\" solves the two-mode model with white noise only; {model.name or 'this model'} "
+                "has a Purcell filter or low-frequency dephasing: use --backend jax (or auto)")
 
     def workers(self, batch: int) -> int:
         """Every state its own thread up to twice the core count, so that e.g. three states on two
@@ -246,10 +256,11 @@ def numba_available() -> bool:
     return True
 
 
-def resolve_backend(requested: str | None) -> str:
+def resolve_backend(requested: str | None, model: LindbladModel | None = None) -> str:
     """The registered backend's name for a requested one (None: $DEMOL_SIM_BACKEND, else
-    'auto' = numba when installed and jax runs on CPU, else jax). ValueError names the choices,
-    or says what a registered backend needs that is missing here."""
+    'auto' = numba when installed, jax runs on CPU and numba solves `model`, else jax).
+    ValueError names the choices, or says what a registered backend needs that is missing here
+    or cannot solve in `model`."""
     source = "" if requested or not os.environ.get(ENV_BACKEND) else f" (from ${ENV_BACKEND})"
     choice = (requested or os.environ.get(ENV_BACKEND) or "auto").strip().lower()
     names = backend_names()
@@ -258,8 +269,10 @@ def resolve_backend(requested: str | None) -> str:
     if choice == "auto":
         from ..jax64 import jax
 
-        return "numba" if numba_available() and jax.default_backend() == "cpu" else "jax"
-    reason = get_backend(choice).unavailable()
+        fits = model is None or get_backend("numba").unsupported(model) is None
+        return "numba" if numba_available() and jax.default_backend() == "cpu" and fits else "jax"
+    impl = get_backend(choice)
+    reason = impl.unavailable() or (getattr(impl, "unsupported", lambda m: None)(model) if model is not None else None)
     if reason:
         raise ValueError(reason)
     return choice

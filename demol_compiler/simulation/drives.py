@@ -119,10 +119,12 @@ def max_drive_frequency(drive: Any, window: tuple[float, float] | None = None) -
 def drives_from_schedule(schedule) -> dict[str, PiecewiseDrive | DriveSum | None]:
     """{'transmon': ..., 'resonator': ...}: the drive every target receives from the schedule's
     lines, reconstructed by its documented rule (`schedule.reconstruction`): one line's
-    PiecewiseDrive, the DriveSum of all lines (channels) that drive it, or None."""
+    PiecewiseDrive, the DriveSum of all lines (channels) that drive it, or None. 'resonator' is
+    the readout drive: its lines target the resonator or, with a Purcell filter, the filter (the
+    model applies it to the mode its readout line targets, `LindbladModel.readout_mode`)."""
     out = {}
-    for target in ("transmon", "resonator"):
-        lines = [line for line in schedule.lines if line.target == target]
+    for target, accepted in (("transmon", ("transmon",)), ("resonator", ("resonator", "filter"))):
+        lines = [line for line in schedule.lines if line.target in accepted]
         out[target] = reconstruct_lines(lines, schedule.reconstruction) if lines else None
     return out
 

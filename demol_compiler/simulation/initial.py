@@ -41,7 +41,7 @@ def parse_initial(label, model: LindbladModel) -> np.ndarray:
         if arr.shape == (d, d):
             return arr
         if arr.shape == (model.n_q,):
-            arr = np.kron(arr, np.eye(model.n_r)[0])
+            arr = np.kron(arr, np.eye(d // model.n_q)[0])
         if arr.shape == (d,):
             arr = arr / np.linalg.norm(arr)
             return np.outer(arr, arr.conj())
@@ -71,16 +71,16 @@ def parse_initial(label, model: LindbladModel) -> np.ndarray:
     for level, w in weights:
         psi_q[level] += np.sqrt(w / total)
     psi_q /= np.linalg.norm(psi_q)
-    vac = np.zeros(model.n_r)
+    vac = np.zeros(d // model.n_q)  # resonator (and filter) in vacuum
     vac[0] = 1.0
     psi = np.kron(psi_q, vac)
     return np.outer(psi, psi.conj())
 
 
-def ket(model: LindbladModel, nq: int, nr: int) -> np.ndarray:
-    """|nq, nr> as a (D,) complex vector."""
+def ket(model: LindbladModel, nq: int, nr: int, nf: int = 0) -> np.ndarray:
+    """|nq, nr> (|nq, nr, nf> with a filter) as a (D,) complex vector."""
     psi = np.zeros(model.dim, dtype=np.complex128)
-    psi[nq * model.n_r + nr] = 1.0
+    psi[(nq * model.n_r + nr) * model.n_f + nf] = 1.0
     return psi
 
 
@@ -92,19 +92,20 @@ def superposition(model: LindbladModel, terms: list[tuple[int, int, float]]) -> 
 
 
 def initial_ket(model: LindbladModel, label: str, kind: str = "bare", t0: float = 0.0) -> np.ndarray:
-    """|g,0> or |e,0> as an (N_q, N_r) array in the interaction picture at t0 (ns). kind="bare":
-    the bare Fock state; kind="dressed": the eigenvector of H_drift (Eqs. 1, no drive) with the
-    largest overlap with it."""
+    """|g,0> or |e,0> as an array of shape model.mode_levels in the interaction picture at t0
+    (ns). kind="bare": the bare Fock state; kind="dressed": the eigenvector of H_drift (Eqs. 1,
+    no drive) with the largest overlap with it."""
     nq_level = {"g": 0, "e": 1}[label]
-    psi = np.zeros((model.n_q, model.n_r), dtype=np.complex128)
-    psi[nq_level, 0] = 1.0
+    psi = np.zeros(model.mode_levels, dtype=np.complex128)
+    psi[(nq_level,) + (0,) * (psi.ndim - 1)] = 1.0
     if kind == "bare":
         return psi
     if kind != "dressed":
         raise ValueError(f"initial must be 'bare' or 'dressed', got {kind!r}")
     h_drift, _, _ = lab_hamiltonian_parts(model)
     _, vecs = np.linalg.eigh(h_drift)
-    k = int(np.argmax(np.abs(vecs[nq_level * model.n_r, :])))
-    v = vecs[:, k] * np.sign(vecs[nq_level * model.n_r, k])
+    row = nq_level * (model.dim // model.n_q)
+    k = int(np.argmax(np.abs(vecs[row, :])))
+    v = vecs[:, k] * np.sign(vecs[row, k])
     v = v * np.exp(1j * bare_energies(model) * t0)  # psi_I = e^{i H0 t0} psi_lab
-    return v.reshape(model.n_q, model.n_r)
+    return v.reshape(model.mode_levels)

@@ -25,7 +25,10 @@ __all__ = ["observables", "make_interval", "make_chunk"]
 def observables(model: LindbladModel, rho):
     """Observables of one interaction-picture state rho_I (N_q, N_r, N_q, N_r):
     transmon populations (N_q,), photon distribution (N_r,), photon number, and
-    alpha = Tr(a_r rho_I) = <a_r>_lab e^{i w_r t} (complex)."""
+    alpha = Tr(a_r rho_I) = <a_r>_lab e^{i w_r t} (complex). With a filter (6 axes) the
+    filter is traced out first."""
+    if rho.ndim == 6:
+        rho = jnp.einsum("imfjnf->imjn", rho)
     nq, nr = model.n_q, model.n_r
     d = jnp.einsum("imim->im", rho).real
     pops = d.sum(axis=1)

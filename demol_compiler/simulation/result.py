@@ -86,7 +86,9 @@ class SimulationResult:
 
 def observables_numpy(model, rho: np.ndarray) -> dict[str, np.ndarray]:
     """Populations, photon distribution and number, and <a_r> of a batch of states
-    (B, N_q, N_r, N_q, N_r), in numpy."""
+    (B, N_q, N_r, N_q, N_r) (B, N_q, N_r, N_f, N_q, N_r, N_f) with a filter, traced over it), in numpy."""
+    if rho.ndim == 7:
+        rho = np.einsum("bimfjnf->bimjn", rho)
     d = np.einsum("bimim->bim", rho).real
     dist = d.sum(axis=1)
     sub = np.einsum("bimin->bmn", rho)

@@ -72,7 +72,12 @@ def hamiltonian_action(model: LindbladModel):
 
 
 def make_rhs(model: LindbladModel):
-    """rhs(t, rho, omega_q, omega_r) -> d rho_I / dt for rho_I of shape (N_q, N_r, N_q, N_r)."""
+    """rhs(t, rho, omega_q, omega_r) -> d rho_I / dt for rho_I of shape (N_q, N_r, N_q, N_r);
+    a model with a filter or low-frequency noise gets `rhs_modes.make_rhs_modes`."""
+    if not model.two_mode:
+        from .rhs_modes import make_rhs_modes
+
+        return make_rhs_modes(model)
     nq, nr = model.n_q, model.n_r
     h_act, sq, sr, w_tr = hamiltonian_action(model)
     kq_dn, kq_up, kr_dn, kr_up = jump_rates(model)

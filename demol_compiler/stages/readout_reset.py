@@ -27,6 +27,7 @@ import numpy as np
 
 from ..conventions import TWO_PI
 from ..model.schedule import StageBlock
+from ..physics.linewidths import resonator_field_damping
 from ..errors import PipelineError
 from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
 from .common import flat_top_tone, tau_r_window
@@ -102,7 +103,7 @@ def design(qubit, transitions, *, window: float, photons: float, t_rise: float, 
            shelve: bool = True, shelve_duration: float = DEFAULT_SHELVE_DURATION, regularisation: float = 1e-3):
     """QR, RR_g, RR_e tones on the resonator line (see module docstring), preceded by the ef
     shelving pulse on the transmon line when `shelve`; returns PulseEvents."""
-    damping = qubit.resonator_field_damping
+    damping = resonator_field_damping(qubit)
     f_bright = transitions.resonator_f if shelve else transitions.resonator_e
     f_drive = 0.5 * (transitions.resonator_g + f_bright)
     line = qubit.line_for("readout")[0]

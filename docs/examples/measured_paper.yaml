@@ -3,7 +3,10 @@
 # fits, kappa_r from the resonator linewidth. `demol device fit docs/examples/measured_paper.yaml`
 # solves for the bare model (Table 1); compile, calibrate and verify accept this file as it is.
 # The values are the paper model's own spectrum (5 x 25, lab frame, no RWA), so the fit returns
-# Table 1. Units: GHz, ns, K.
+# Table 1. T1 and T2 are what the lab measures: the decay of the dressed |e>, whose 1.15 us T1
+# is mostly decay through the resonator: Purcell decay by kappa_r and transitions by its white
+# dephasing (the intrinsic 1/(27 us) is the rest); the fit
+# solves for the intrinsic rates. Units: GHz, ns, K.
 name: measured_paper
 bath_temperature: 0.05            # K (or residual_excited_population: the transmon's thermal P_e)
 qubits:
@@ -13,8 +16,8 @@ qubits:
       anharmonicity: -0.26103530487847415  # dressed f_ef - f_ge (GHz)
       resonator_frequency: 6.009638950520857  # dressed, qubit in g (GHz)
       chi: -0.0015273651149083634                   # (f_r|e - f_r|g) / 2 (GHz); or resonator_frequency_e
-      t1: 4297.183463481175                        # transmon T1 (ns)
-      t2: 6384.3868600291735                        # transmon T2 (ns); or t2_star
+      t1: 1147.2856528316483   # transmon T1 (ns) as measured: dressed |e>, Purcell decay included
+      t2: 2100.4516479350937   # transmon T2 (ns) as measured; or t2_star
       resonator_linewidth: 0.01         # kappa_r / 2pi (GHz); or resonator_t1 (ns)
       resonator_dephasing_rate: 0.02    # gamma_r / 2pi (GHz); optional, default 0
     transmon:

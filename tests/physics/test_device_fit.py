@@ -46,6 +46,54 @@ def test_fit_returns_table_one(measured, paper):
     assert fit.device.qubit("q0").lines == ref.lines
 
 
+def test_the_fitted_model_decays_at_the_measured_t1(measured):
+    """A measured T1 is the total decay of the dressed |e>: the fitted model's simulated |e>
+    (Lindblad, lab frame, white dephasing included) lives T1 to within 1 %."""
+    import numpy as np
+
+    from demol_compiler.physics.operators import build_model, lab_hamiltonian_parts, to_lab_frame
+    from demol_compiler.simulation import simulate
+
+    t1 = measured["qubits"]["q0"]["measured"]["t1"]
+    device = fit_device(measured, "example").device
+    model = build_model(device, "q0", (4, 4)).replace(nth_q=0.0, nth_r=0.0)
+    _, vecs = np.linalg.eigh(lab_hamiltonian_parts(model)[0])
+    e_d = vecs[:, int(np.argmax(np.abs(vecs[model.n_r, :])))]
+    t_stop = 200.0
+    run = simulate(model, None, np.outer(e_d, e_d), t_stop, observe_every=None, progress=False)
+    p_e = float(np.real(e_d @ run.final_rho[0] @ e_d))
+    assert -t_stop / math.log(p_e) == pytest.approx(t1, rel=0.01)
+
+
+def test_a_t1_beyond_the_purcell_limit_is_refused(measured):
+    """The old example's 4297 ns counted the Purcell decay twice; the model's own limit is shorter."""
+    data = copy.deepcopy(measured)
+    data["qubits"]["q0"]["measured"]["t1"] = 4297.0
+    data["qubits"]["q0"]["measured"]["t2"] = 6000.0
+    with pytest.raises(SpecError, match=r"measured.t1 = 4297 ns is longer than the model's own Purcell limit T1 = "):
+        fit_device(data, "example")
+
+
+def test_a_measured_filter_gives_j_and_the_linewidth(measured):
+    """With filter_frequency and filter_linewidth the fit solves J for the measured kappa_eff
+    and the intrinsic T1 for the measured one, through the filter."""
+    from demol_compiler.physics.linewidths import decay_rates
+
+    data = copy.deepcopy(measured)
+    m = data["qubits"]["q0"]["measured"]
+    m.update(filter_frequency=6.008112, filter_linewidth=0.06, t1=4000.0, t2=5000.0)
+    data["qubits"]["q0"]["resonator"]["noise"] = "low_frequency"  # white would cap T1 at 3.1 us
+    device = fit_device(data, "example").device
+    q = device.qubit("q0")
+    rates = decay_rates(device, "q0")
+    assert 0.5 * (rates.linewidth_ghz("g") + rates.linewidth_ghz("e")) == pytest.approx(0.01, rel=1e-6)
+    assert rates.t1 == pytest.approx(4000.0, rel=1e-6)
+    assert q.resonator.kappa == 0.0 and q.purcell_filter.coupling == pytest.approx(0.01124, rel=2e-3)
+    m["filter_linewidth"] = 0.02  # kappa_eff 10 MHz needs J > kappa_f / 4 of a 20 MHz filter
+    with pytest.raises(SpecError, match="more than a filter of linewidth 0.02 GHz"):
+        fit_device(data, "example")
+
+
 def test_other_forms_of_the_same_measurement(measured, paper):
     """resonator_frequency_e instead of chi, resonator_t1 instead of the linewidth, the
     transmon's residual excited population instead of the temperature."""

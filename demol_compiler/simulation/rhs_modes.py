@@ -1,0 +1,153 @@
+"""Lindblad right-hand side for the models `rhs` does not cover: a Purcell-filter mode (three
+modes) and low-frequency dephasing, in the same interaction picture of the bare H0.
+
+rho_I is held with one axis per mode and side, shape `LindbladModel.state_shape`
+((N_q, N_r, N_f, N_q, N_r, N_f) with a filter). The Hamiltonian and the bare-operator jumps act
+as shifted, phase-weighted slices as in `rhs`: with a_f(t) = a_f e^{-i w_f t},
+    H_I(t) = g X_q X_r + J X_r X_f + Omega_q X_q + Omega_ro X_ro     (X = X(t), no RWA),
+X_ro the readout drive's mode (resonator or filter). D[a_r], D[a_f] and the white D[n] are frame
+invariant; D[a_q] carries e^{-i delta (i - j) t} as in `rhs`. A low-frequency dephasing jump
+L = `physics.operators.dressed_number` is dense in the bare basis; its interaction-picture
+form is L_ab e^{i (E_a - E_b) t}, and its term L rho L - (L^2 rho + rho L^2)/2 costs four dense
+products per evaluation. Units: t in ns, drives in rad/ns.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..jax64 import jax, jnp
+from ..physics.operators import LindbladModel, bare_energies, dressed_number
+
+__all__ = ["make_rhs_modes"]
+
+BARRIER = jax.lax.optimization_barrier
+
+
+def _shift_act(v, coeff, axis: int):
+    """(a + a^dag) with <n|a|n+1> = coeff[n] (complex, a^dag its conjugate) on axis `axis` of v."""
+    nd, n = v.ndim, v.shape[axis]
+    shape = [1] * nd
+    shape[axis] = n - 1
+    c = jnp.reshape(coeff, shape)
+    lower = c * jax.lax.slice_in_dim(v, 1, n, axis=axis)
+    upper = jnp.conj(c) * jax.lax.slice_in_dim(v, 0, n - 1, axis=axis)
+    pad_lo = [(0, 0)] * nd
+    pad_hi = [(0, 0)] * nd
+    pad_lo[axis] = (0, 1)
+    pad_hi[axis] = (1, 0)
+    return jnp.pad(lower, pad_lo) + jnp.pad(upper, pad_hi)
+
+
+def _level_rates(n: int, k_dn: float, k_up: float, gamma_white: float) -> np.ndarray:
+    """Per-level out-rate of one mode's bare jumps and white dephasing (1/ns): k_dn n +
+    k_up (n + 1) (0 on the top level, so that the truncated channel keeps the trace) + gamma n^2 / 2."""
+    nv = np.arange(n, dtype=np.float64)
+    up = np.where(nv < n - 1, nv + 1.0, 0.0)
+    return k_dn * nv + k_up * up + 0.5 * gamma_white * nv**2
+
+
+def _diagonal(model: LindbladModel, modes: list[tuple[int, float, float, float]]) -> np.ndarray:
+    """C of shape state_shape: -(gam_a + gam_b)/2 + sum over white modes (gamma/2) n_a n_b."""
+    k = len(modes)
+    gam = np.zeros(model.mode_levels)
+    deph = np.zeros(model.state_shape)
+    for axis, (n, k_dn, k_up, gw) in enumerate(modes):
+        shape = [1] * k
+        shape[axis] = n
+        gam = gam + _level_rates(n, k_dn, k_up, gw).reshape(shape)
+        nv = np.arange(n, dtype=np.float64)
+        left = [1] * (2 * k)
+        right = [1] * (2 * k)
+        left[axis], right[k + axis] = n, n
+        deph = deph + 0.5 * gw * nv.reshape(left) * nv.reshape(right)
+    return deph - 0.5 * (gam.reshape(gam.shape + (1,) * k) + gam.reshape((1,) * k + gam.shape))
+
+
+def _mode_table(model: LindbladModel) -> list[tuple[int, float, float, float]]:
+    """(levels, down rate, up rate, white dephasing rate) per mode (1/ns)."""
+    white_q = model.gamma_q if model.noise_q == "white" else 0.0
+    white_r = model.gamma_r if model.noise_r == "white" else 0.0
+    table = [(model.n_q, model.kappa_q * (1.0 + model.nth_q), model.kappa_q * model.nth_q, white_q),
+             (model.n_r, model.kappa_r * (1.0 + model.nth_r), model.kappa_r * model.nth_r, white_r)]
+    if model.has_filter:
+        table.append((model.n_f, model.kappa_f * (1.0 + model.nth_f), model.kappa_f * model.nth_f, 0.0))
+    return table
+
+
+def _jump_slices(k: int, axis: int, down: bool):
+    """Index tuples (target, source) of a rho a^dag (down) or a^dag rho a (up) on mode `axis`."""
+    lo, hi = slice(None, -1), slice(1, None)
+    tgt = [slice(None)] * (2 * k)
+    src = [slice(None)] * (2 * k)
+    tgt[axis] = tgt[k + axis] = lo if down else hi
+    src[axis] = src[k + axis] = hi if down else lo
+    return tuple(tgt), tuple(src)
+
+
+def make_rhs_modes(model: LindbladModel):
+    """rhs(t, rho, omega_q, omega_ro) -> d rho_I / dt for rho_I of shape model.state_shape."""
+    table = _mode_table(model)
+    k = len(table)
+    sq, sr = np.sqrt(np.arange(1, model.n_q, dtype=np.float64)), np.sqrt(np.arange(1, model.n_r, dtype=np.float64))
+    sf = np.sqrt(np.arange(1, model.n_f, dtype=np.float64))
+    w_tr = model.transmon_transitions()
+    g, j, w_r, w_f = model.g, model.j, model.omega_r, model.omega_f
+    on_filter = model.has_filter and model.readout_mode == "filter"
+    diag = jnp.asarray(_diagonal(model, table))
+    dq_shape = [1] * (2 * k)
+    dq_shape[0], dq_shape[k] = model.n_q - 1, model.n_q - 1
+    dq = np.subtract.outer(np.arange(model.n_q - 1), np.arange(model.n_q - 1)).astype(np.float64).reshape(dq_shape)
+    bare_rates = []
+    for axis, (n, k_dn, k_up, _) in enumerate(table):
+        s = np.sqrt(np.arange(1, n, dtype=np.float64))
+        shape = [n - 1 if a in (axis, k + axis) else 1 for a in range(2 * k)]
+        bare_rates.append((axis, k_dn, k_up, jnp.asarray(np.multiply.outer(s, s).reshape(shape))))
+    lf = [np.sqrt(0.5 * getattr(model, f"gamma_{m}")) * dressed_number(model, m)
+          for m in ("q", "r") if getattr(model, f"noise_{m}") == "low_frequency" and getattr(model, f"gamma_{m}")]
+    lf_pairs = [(jnp.asarray(L), jnp.asarray(L @ L)) for L in lf]
+    energies = jnp.asarray(bare_energies(model))
+    d = model.dim
+    left_axes = tuple(range(k))
+    perm = tuple(range(k, 2 * k)) + left_axes
+
+    def h_act(t, v, omega_q, omega_ro):
+        cq = sq * jnp.exp(-1j * w_tr * t)
+        cr = sr * jnp.exp(-1j * w_r * t)
+        cf = sf * jnp.exp(-1j * w_f * t) if model.has_filter else None
+        cq, cr, cf = BARRIER((cq, cr, cf))
+        u = _shift_act(v, cq, 0)
+        inner = g * u
+        out = omega_q * u
+        if model.has_filter:
+            w = _shift_act(v, cf, 2)
+            inner = inner + j * w
+            if on_filter:
+                out = out + omega_ro * w
+        if not on_filter:
+            inner = inner + omega_ro * v
+        return out + _shift_act(inner, cr, 1)
+
+    def rhs(t, rho, omega_q, omega_ro):
+        m = -1j * h_act(t, rho, omega_q, omega_ro)
+        out = m + jnp.conj(jnp.transpose(m, perm)) + diag * rho
+        for axis, k_dn, k_up, weight in bare_rates:
+            phase = BARRIER(jnp.exp(-1j * model.delta * dq * t)) if axis == 0 else 1.0
+            if k_dn:
+                tgt, src = _jump_slices(k, axis, True)
+                out = out.at[tgt].add((k_dn * weight * phase) * rho[src])
+            if k_up:
+                tgt, src = _jump_slices(k, axis, False)
+                out = out.at[tgt].add((k_up * weight * jnp.conj(phase)) * rho[src])
+        if lf_pairs:
+            z = jnp.exp(1j * energies * t)
+            frame = z[:, None] * jnp.conj(z)[None, :]
+            flat = jnp.reshape(rho, (d, d))
+            extra = jnp.zeros((d, d), jnp.complex128)
+            for lop, l2 in lf_pairs:
+                li, l2i = frame * lop, frame * l2
+                extra = extra + li @ flat @ li - 0.5 * (l2i @ flat + flat @ l2i)
+            out = out + jnp.reshape(extra, rho.shape)
+        return out
+
+    return rhs
