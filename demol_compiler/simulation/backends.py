@@ -67,6 +67,7 @@ class SimulatorBackend:
 
     name, description: its registry name (the --backend choice) and a line for --help.
     unavailable() -> str | None: None when usable here, else why not (e.g. what to install).
+    unsupported(model) -> str | None (optional): None when it solves `model`, else why not.
     workers(batch) -> int: threads `simulate` runs the batch's states in (1: all in one call).
     group(job) -> run(slice) -> (rho (b, N_q, N_r, N_q, N_r), err (b,) or scalar, observables):
         run integrates the states job.rho0[slice] and returns their final interaction-picture
