@@ -31,6 +31,7 @@ from scipy.optimize import minimize
 
 from ..model.device import DeviceSpec
 from ..physics.floquet import sideband_resonance, stark_shifted_transition
+from ..physics.linewidths import resonator_linewidth
 from ..physics.sideband import sideband_amplitude
 from ..pulses.builders import EDGE_RISES, flat_top_tone
 
@@ -163,7 +164,7 @@ def _effective_length(duration: float, t_rise: float) -> float:
 def design_qubit_reset(device: DeviceSpec, qubit: str, *, duration: float, t_rise: float, g_max_fraction: float = G_MAX_FRACTION):
     """Calibrated 'ef' and 'swap' tones of Stage III and a dict of what was found."""
     q = device.qubit(qubit)
-    kappa, gamma = q.resonator.kappa, q.resonator.gamma
+    kappa, gamma = resonator_linewidth(q), q.resonator.gamma
     flat = _effective_length(duration, t_rise)
     c1, g, residual = lambda_couplings(kappa, flat, g_max_fraction * kappa, gamma)
     amp_swap, swap, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
@@ -184,7 +185,7 @@ def design_leakage_removal(device: DeviceSpec, qubit: str, *, duration: float, t
                            g_max_fraction: float = G_MAX_FRACTION):
     """Calibrated Stage II tone ('swap', f0-g1) and a dict of what was found."""
     q = device.qubit(qubit)
-    kappa, gamma = q.resonator.kappa, q.resonator.gamma
+    kappa, gamma = resonator_linewidth(q), q.resonator.gamma
     flat = _effective_length(duration, t_rise)
     g, residual = swap_coupling(kappa, flat, g_max_fraction * kappa, gamma, photons=1)
     amp, res, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)

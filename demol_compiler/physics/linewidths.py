@@ -21,7 +21,7 @@ import numpy as np
 from ..conventions import TWO_PI
 from .operators import build_model, lab_hamiltonian_parts, lab_operators
 
-__all__ = ["DecayRates", "decay_rates", "resonator_field_damping", "LINEWIDTH_LEVELS"]
+__all__ = ["DecayRates", "decay_rates", "resonator_linewidth", "resonator_field_damping", "LINEWIDTH_LEVELS"]
 
 #: Truncation (N_q, N_r, N_f) for the rates: one photon is all they follow.
 LINEWIDTH_LEVELS = (4, 4, 4)
@@ -110,14 +110,22 @@ def decay_rates(device, qubit: str, levels: tuple[int, int, int] = LINEWIDTH_LEV
     return DecayRates(g1 - g0, e1 - e0, e0 + deph, without)
 
 
-def resonator_field_damping(qubit) -> float:
-    """Decay rate of the resonator field <a_r> (1/ns) of a QubitSpec: kappa_r/2 + gamma_r/4
-    without a filter (`ModeSpec.field_damping`); with one, half the dressed linewidth (mean of
-    g and e, `decay_rates` at zero temperature) plus gamma_r/4."""
+def resonator_linewidth(qubit) -> float:
+    """The resonator's energy decay rate (1/ns) of a QubitSpec, the linewidth the stages design
+    with: its kappa_r without a filter; with one, its dressed linewidth (mean of g and e,
+    `decay_rates` at zero temperature, the filter included)."""
     if qubit.purcell_filter is None:
-        return qubit.resonator.field_damping
+        return qubit.resonator.kappa
     from ..model.device import DeviceSpec
 
-    alone = DeviceSpec(name="qubit", bath_temperature=0.0, qubits={"q": qubit})
-    rates = decay_rates(alone, "q")
-    return 0.25 * (rates.resonator_linewidth_g + rates.resonator_linewidth_e) + 0.25 * qubit.resonator.gamma
+    rates = decay_rates(DeviceSpec(name="qubit", bath_temperature=0.0, qubits={"q": qubit}), "q")
+    return 0.5 * (rates.resonator_linewidth_g + rates.resonator_linewidth_e)
+
+
+def resonator_field_damping(qubit) -> float:
+    """Decay rate of the resonator field <a_r> (1/ns) of a QubitSpec: kappa_r/2 + gamma_r/4
+    without a filter (`ModeSpec.field_damping`); with one, half its `resonator_linewidth` plus
+    gamma_r/4."""
+    if qubit.purcell_filter is None:
+        return qubit.resonator.field_damping
+    return 0.5 * resonator_linewidth(qubit) + 0.25 * qubit.resonator.gamma

@@ -1,6 +1,7 @@
 """Helpers the built-in stage passes share; public so third-party plugins can use them."""
 
 from ..model.schedule import StageBlock
+from ..physics.linewidths import resonator_linewidth
 from ..physics.sideband import effective_sideband_coupling, sideband_amplitude
 from ..physics.spectrum import ac_stark_transitions
 from ..pulses.builders import EDGE_RISES, flat_top_tone
@@ -15,7 +16,7 @@ def tau_r_window(ctx, multiple: float) -> float:
     windows of its own time scale (the sideband couplings are capped at a fraction of kappa_r)."""
     import math
 
-    return round(multiple * 2.0 * math.pi / ctx.qubit.resonator.kappa, 9)
+    return round(multiple * 2.0 * math.pi / resonator_linewidth(ctx.qubit), 9)
 
 
 def calibrated_block(ctx, name: str, design, window: float, t_rise: float) -> StageBlock | None:
@@ -32,7 +33,7 @@ def quick_sideband_coupling(ctx) -> tuple[float, float]:
     amplitude (rad/ns) that gives it): critical damping of the swap into the decaying resonator,
     the quick (uncalibrated) designs' choice."""
     q = ctx.qubit
-    coupling = ctx.option("coupling_fraction", 1.0) * 0.25 * q.resonator.kappa
+    coupling = ctx.option("coupling_fraction", 1.0) * 0.25 * resonator_linewidth(q)
     detuning = q.transmon.omega - q.resonator.omega
     return coupling, sideband_amplitude(q.g, q.transmon.delta, detuning, coupling)
 

@@ -18,6 +18,7 @@ from ..conventions import TWO_PI
 from ..errors import PipelineError
 from ..model.schedule import StageBlock
 from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
+from ..physics.linewidths import resonator_linewidth
 
 OPTIONS = ("duration", "tau_r_multiple", "residual_photons", "target_photons")
 DEFAULT_MULTIPLES = {"gap1": 0.5, "gap2": 1.0}  # x tau_r; the paper: 0.5 and 2.0
@@ -25,7 +26,7 @@ DEFAULT_MULTIPLES = {"gap1": 0.5, "gap2": 1.0}  # x tau_r; the paper: 0.5 and 2.
 
 def gap_duration(ctx, slot: str) -> float:
     """Length (ns) of gap `slot` from the options and the resonator decay."""
-    kappa = ctx.qubit.resonator.kappa
+    kappa = resonator_linewidth(ctx.qubit)
     opts = ctx.options.get(slot, {})
     if "duration" in opts:
         value = ctx.option("duration", 0.0)

@@ -152,3 +152,20 @@ def test_the_fused_backend_refuses_the_filter_model_and_auto_takes_jax(purcell):
     if numba_available():
         with pytest.raises(ValueError, match="filter or low-frequency"):
             resolve_backend("numba", model)
+
+
+def test_paper_purcell_compiles_and_its_readout_line_drives_the_filter(purcell, tmp_path):
+    """Uncalibrated, the stages design from the dressed linewidth (kappa_r itself is 0) and the
+    schedule's readout line targets the filter; simulate() applies it to X_f."""
+    import demol_compiler as demol
+    from demol_compiler.schedule import load_schedule
+    from demol_compiler.simulation.drives import drives_from_schedule
+
+    schedule = demol.compile_schedule(purcell, demol.DemolitionMeasure(qubit="q0"), calibrate=False)
+    path = tmp_path / "pp.h5"
+    demol.save_schedule(schedule, path)
+    loaded = load_schedule(path)
+    assert [line.target for line in loaded.lines] == ["transmon", "filter"]
+    assert loaded.duration <= 1000.0 + 1e-9
+    drives = drives_from_schedule(loaded)
+    assert drives["resonator"] is not None  # the readout drive, applied to the filter by the model
