@@ -52,7 +52,7 @@ def test_herald_runs_directly_after_the_qubit_reset(paper):
     herald = s.timed.blocks[-1]
     assert herald.start == s.timed.blocks[-2].stop and herald.duration == 80.0
     assert s.provenance.passes[-2].stage == "herald" and s.provenance.passes[-2].distribution == "<direct>"
-    ro = s.line_for("readout")
+    ro = s.line_for("resonator")
     start = int(round(herald.start * ro.sample_rate))
     assert np.max(np.abs(ro.i[start:])) > 1e-3 and np.max(np.abs(ro.i[start - 8 * int(ro.sample_rate):start - 8])) < 1e-3
 
