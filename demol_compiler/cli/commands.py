@@ -161,7 +161,7 @@ def _decay_lines(device, name: str) -> list[str]:
     if filt is None:
         return [f"#   {name}: resonator linewidth kappa/2pi (dressed, g / e) {width}; T1 of the dressed |e> "
                 f"{1e-3 * rates.t1:.4g} us (intrinsic, Purcell and dephasing-driven decay)"]
-    weak = 1e3 * 4.0 * filt.coupling**2 / filt.decay_rate
+    weak = 1e3 * filt.effective_linewidth(filt.frequency)
     return [f"#   {name}: Purcell filter {filt.frequency:.6f} GHz, kappa_f/2pi {1e3 * filt.decay_rate:.4g} MHz, "
             f"J/2pi {1e3 * filt.coupling:.4g} MHz: resonator linewidth kappa_eff/2pi 4J^2/kappa_f {weak:.4f} MHz "
             f"(weak coupling, at resonance), dressed (g / e) {width}",

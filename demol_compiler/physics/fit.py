@@ -135,9 +135,11 @@ def _targets(measured: dict, source: str) -> dict[str, float]:
     return out
 
 
-def _rates(measured: dict, source: str) -> tuple[dict, dict]:
-    """(measured transmon {t1, t2} in ns, resonator rate fields of the spec) from the measured
-    times and widths; the transmon's rates are solved after the frequency fit (`_solve_decay`)."""
+def _rates(measured: dict, source: str) -> tuple[dict, dict, tuple[float, float, float] | None]:
+    """(measured transmon {t1, t2} in ns, the resonator's rate fields of the spec, and the
+    measured filter (f_f, kappa_f/2pi, kappa_eff/2pi in GHz) or None) from the measured times
+    and widths; the transmon's rates and J are solved after the frequency fit (`_solve_decay`).
+    With a filter the resonator's own decay_rate is its internal loss, 0."""
     t1 = _number(measured, "t1", source, positive=True)
     if t1 is None:
         raise SpecError(f"{source}: measured.t1: missing (transmon T1, ns)")
@@ -154,13 +156,22 @@ def _rates(measured: dict, source: str) -> tuple[dict, dict]:
     has_filter = [k in measured for k in ("filter_frequency", "filter_linewidth")]
     if any(has_filter) and not all(has_filter):
         raise SpecError(f"{source}: measured: give both filter_frequency and filter_linewidth (or neither)")
-    if all(has_filter):
-        resonator["filter"] = (_number(measured, "filter_frequency", source, positive=True),
-                               _number(measured, "filter_linewidth", source, positive=True))
-    return {"t1": t1, "t2": t2}, resonator
+    if not all(has_filter):
+        return {"t1": t1, "t2": t2}, resonator, None
+    kappa_eff = width if width_key == "resonator_linewidth" else 1.0 / (2.0 * math.pi * width)
+    measured_filter = (_number(measured, "filter_frequency", source, positive=True),
+                       _number(measured, "filter_linewidth", source, positive=True), kappa_eff)
+    return {"t1": t1, "t2": t2}, {"decay_rate": 0.0, "dephasing_rate": resonator["dephasing_rate"]}, measured_filter
 
 
-def _solve_decay(doc: dict, name: str, times: dict, resonator: dict, source: str) -> dict:
+def _filter_section(qubit_data: dict, measured_filter, coupling: float) -> dict:
+    """The purcell_filter section of a qubit's spec data for a measured filter and a J/2pi (GHz);
+    its levels are the spec's own, else DEFAULT_FILTER_LEVELS."""
+    levels = (qubit_data.get("purcell_filter") or {}).get("levels", DEFAULT_FILTER_LEVELS)
+    return {"levels": levels, "frequency": measured_filter[0], "decay_rate": measured_filter[1], "coupling": coupling}
+
+
+def _solve_decay(doc: dict, name: str, times: dict, measured_filter, source: str) -> dict:
     """Spec data `doc` with qubit `name`'s filter coupling J (when it has a measured filter),
     transmon decay_rate and dephasing_rate solved from the measured linewidth, T1 and T2."""
     from scipy.optimize import brentq
@@ -171,37 +182,33 @@ def _solve_decay(doc: dict, name: str, times: dict, resonator: dict, source: str
     doc = copy.deepcopy(doc)
     q = doc["qubits"][name]
     where = f"{source}: qubits.{name}"
-    q["transmon"].update(decay_rate=0.0, dephasing_rate=0.0)
 
     def spec():
         return device_from_data(doc, source)
 
-    if "filter" in resonator:
-        f_f, kappa_f = resonator["filter"]
-        target = resonator.pop("decay_rate", None)
-        if target is None:
-            target = 1.0 / (TWO_PI * resonator.pop("t1"))
-        levels = (q.get("purcell_filter") or {}).get("levels", DEFAULT_FILTER_LEVELS)
-        q["resonator"].update({k: v for k, v in resonator.items() if k != "filter"}, decay_rate=0.0)
-        q["resonator"].pop("t1", None)
+    def width_error(j):
+        q["purcell_filter"] = _filter_section(q, measured_filter, j)
+        rates = decay_rates(spec(), name)
+        return 0.5 * (rates.linewidth_ghz("g") + rates.linewidth_ghz("e")) - measured_filter[2]
 
-        def width_error(j):
-            q["purcell_filter"] = {"levels": levels, "frequency": f_f, "decay_rate": kappa_f, "coupling": j}
-            rates = decay_rates(spec(), name)
-            return 0.5 * (rates.linewidth_ghz("g") + rates.linewidth_ghz("e")) - target
+    def solve_j():
+        width_error(brentq(width_error, 1e-9, j_max, xtol=1e-14, rtol=1e-13))
 
+    if measured_filter is not None:
+        f_f, kappa_f, target = measured_filter
         j_max = 0.2499 * kappa_f  # overdamped resonator-filter pair: J < kappa_f / 4
         if width_error(j_max) < 0:
             raise SpecError(f"{where}: measured resonator_linewidth {target} GHz is more than a filter of "
                             f"linewidth {kappa_f} GHz at {f_f} GHz can give (J < kappa_f/4); check both linewidths")
-        width_error(brentq(width_error, 1e-9, j_max, xtol=1e-14, rtol=1e-13))
+        solve_j()
     t1, t2 = times["t1"], times["t2"]
     pure = 1.0 / t2 - 0.5 / t1  # 1/T2 = 1/(2 T1) + gamma/4, both as measured; first, as its
     q["transmon"]["dephasing_rate"] = max(0.0, 4.0 * pure) / TWO_PI  # white part also drives decay
     purcell = decay_rates(spec(), name).transmon_decay
     if purcell >= 1.0 / t1:
         raise SpecError(f"{where}: measured.t1 = {t1:.6g} ns is longer than the model's own Purcell limit "
-                        f"T1 = {1.0 / purcell:.6g} ns (decay through the resonator{' and filter' if 'filter' in resonator else ''}, "
+                        f"T1 = {1.0 / purcell:.6g} ns (decay through the resonator"
+                        f"{' and filter' if measured_filter is not None else ''}, "
                         "and transitions any white dephasing drives); a measured T1 includes that decay, so check "
                         "the coupling, detuning, linewidths and noise kinds")
 
@@ -209,14 +216,14 @@ def _solve_decay(doc: dict, name: str, times: dict, resonator: dict, source: str
         q["transmon"]["decay_rate"] = rate
         return decay_rates(spec(), name).transmon_decay - 1.0 / t1
 
-    hi = 2.0 / (TWO_PI * t1)
+    def solve_t1():
+        t1_error(brentq(t1_error, 0.0, 2.0 / (TWO_PI * t1), xtol=1e-18, rtol=RATE_TOLERANCE))
+
+    solve_t1()
     # the transmon's loss moves the dressed linewidth slightly (and J the T1): alternate to convergence
-    for _ in range(3 if "filter" in resonator else 1):
-        t1_error(brentq(t1_error, 0.0, hi, xtol=1e-18, rtol=RATE_TOLERANCE))
-        if "filter" in resonator:
-            width_error(brentq(width_error, 1e-9, j_max, xtol=1e-14, rtol=1e-13))
-    if "filter" in resonator:
-        t1_error(brentq(t1_error, 0.0, hi, xtol=1e-18, rtol=RATE_TOLERANCE))
+    for _ in range(3 if measured_filter is not None else 0):
+        solve_j()
+        solve_t1()
     return doc
 
 
@@ -273,8 +280,7 @@ def fit_device(data: dict, source: str = "measured spec") -> FitResult:
         if not isinstance(measured, dict):
             raise SpecError(f"{where}.measured: must be a mapping")
         targets = _targets(measured, where)
-        transmon_rates, resonator_rates = _rates(measured, where)
-        fits[name] = (targets, transmon_rates, resonator_rates)
+        fits[name] = (targets, *_rates(measured, where))
     if not fits:
         raise SpecError(f"{source}: no qubit has a 'measured' section")
     doc.pop("residual_excited_population", None)
@@ -283,7 +289,7 @@ def fit_device(data: dict, source: str = "measured spec") -> FitResult:
     _temperature(data, fits[first][0]["qubit_frequency"], source)
     doc["bath_temperature"] = 0.0  # the spectrum does not depend on it
 
-    for name, (targets, transmon_rates, resonator_rates) in fits.items():
+    for name, (targets, times, resonator_rates, measured_filter) in fits.items():
         q = doc["qubits"][name]
         for mode in ("transmon", "resonator"):
             q.setdefault(mode, {})
@@ -291,11 +297,9 @@ def fit_device(data: dict, source: str = "measured spec") -> FitResult:
                 q[mode].pop(key, None)
         q.pop("coupling", None)
         q["transmon"].update(decay_rate=0.0, dephasing_rate=0.0)  # solved after the frequencies
-        q["resonator"].update({k: v for k, v in resonator_rates.items() if k != "filter"})
-        if "filter" in resonator_rates:  # the spectrum does not see the filter: a placeholder J
-            f_f, kappa_f = resonator_rates["filter"]
-            levels = (q.get("purcell_filter") or {}).get("levels", DEFAULT_FILTER_LEVELS)
-            q["purcell_filter"] = {"levels": levels, "frequency": f_f, "decay_rate": kappa_f, "coupling": 0.1 * kappa_f}
+        q["resonator"].update(resonator_rates)
+        if measured_filter is not None:  # the spectrum does not see the filter: a placeholder J
+            q["purcell_filter"] = _filter_section(q, measured_filter, 0.1 * measured_filter[1])
         want = np.array([targets[k] for k in _FREQUENCIES])
 
         def spec_of(p):
@@ -324,7 +328,7 @@ def fit_device(data: dict, source: str = "measured spec") -> FitResult:
                             f"values (best fit: {bad}); check chi's sign against the qubit-resonator detuning, "
                             "and that chi is half the dispersive pull")
         doc = _with_bare(doc, name, sol.x)
-        doc = _solve_decay(doc, name, transmon_rates, dict(resonator_rates), f"{source}")
+        doc = _solve_decay(doc, name, times, measured_filter, source)
     # the model's thermal occupations use the bare frequencies (DeviceSpec.thermal_occupations)
     doc["bath_temperature"] = _temperature(data, doc["qubits"][first]["transmon"]["frequency"], source)
     return FitResult(device_from_data(doc, source), residuals)

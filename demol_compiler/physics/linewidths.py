@@ -62,32 +62,27 @@ def _eigen_rates(model) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _rate_of(vals, owner, model, nq: int, nr: int) -> float:
+    """Gamma (1/ns) of the eigenstate labelled |nq, nr> (filter empty). With a filter, |s, 1>
+    hybridises with |s, 0, 1>: of the two, the slower decay is the resonator's."""
     row = (nq * model.n_r + nr) * model.n_f
-    if model.has_filter:
-        # |s, 1> hybridises with |s, 0, 1>: the slower of the two decays is the resonator's
-        cands = [k for k in range(len(vals)) if owner[k] in (row, (nq * model.n_r) * model.n_f + 1)]
-        if nr == 1 and len(cands) >= 1:
-            return float(min(-2.0 * vals[k].imag for k in cands))
-    k = [k for k in range(len(vals)) if owner[k] == row]
-    if not k:
+    rows = (row, nq * model.n_r * model.n_f + 1) if model.has_filter and nr == 1 else (row,)
+    rates = [-2.0 * vals[k].imag for k in range(len(vals)) if owner[k] in rows]
+    if not rates:
         raise ValueError(f"no dressed state is labelled |{nq}, {nr}>")
-    return float(-2.0 * vals[k[0]].imag)
+    return float(min(rates))
 
 
 def _dephasing_decay(model) -> float:
-    """Rate (1/ns) out of the dressed |e, 0> of the transmon-resonator pair that the white
-    dephasing jumps drive (secular, zero temperature)."""
+    """Rate (1/ns) out of the dressed |e, 0> of the transmon-resonator pair that its dephasing
+    jumps drive (secular, zero temperature): the white ones; a low-frequency jump is diagonal
+    in this basis and adds nothing."""
     from .operators import collapse_operators
 
-    pair = model.replace(n_f=1, kappa_f=0.0, j=0.0, omega_f=0.0, readout_mode="resonator", kappa_q=0.0,
-                         kappa_r=0.0, nth_q=0.0, nth_r=0.0) if model.has_filter else model.replace(
-                         kappa_q=0.0, kappa_r=0.0, nth_q=0.0, nth_r=0.0)
-    white = pair.replace(gamma_q=pair.gamma_q if pair.noise_q == "white" else 0.0,
-                         gamma_r=pair.gamma_r if pair.noise_r == "white" else 0.0, noise_q="white", noise_r="white")
-    _, vecs = np.linalg.eigh(lab_hamiltonian_parts(white)[0])
-    k = int(np.argmax(np.abs(vecs[white.n_r, :])))  # dressed |e, 0> (bare row 1 * N_r + 0)
+    pair = model.replace(n_f=1, kappa_q=0.0, kappa_r=0.0, nth_q=0.0, nth_r=0.0)
+    _, vecs = np.linalg.eigh(lab_hamiltonian_parts(pair)[0])
+    k = int(np.argmax(np.abs(vecs[pair.n_r, :])))  # dressed |e, 0> (bare row 1 * N_r + 0)
     total = 0.0
-    for c in collapse_operators(white):
+    for c in collapse_operators(pair):
         amp = vecs.T @ (c @ vecs[:, k])
         total += float(np.sum(np.abs(amp) ** 2) - np.abs(amp[k]) ** 2)
     return total
@@ -103,8 +98,7 @@ def decay_rates(device, qubit: str, levels: tuple[int, int, int] = LINEWIDTH_LEV
     deph = _dephasing_decay(model)
     without = e0 + deph
     if model.has_filter:
-        direct = model.replace(n_f=1, kappa_r=model.kappa_r + 0.5 * ((g1 - g0) + (e1 - e0)), kappa_f=0.0, j=0.0,
-                               omega_f=0.0, readout_mode="resonator")
+        direct = model.replace(n_f=1, kappa_r=model.kappa_r + 0.5 * ((g1 - g0) + (e1 - e0)))
         dv, downer = _eigen_rates(direct)
         without = _rate_of(dv, downer, direct, 1, 0) + deph
     return DecayRates(g1 - g0, e1 - e0, e0 + deph, without)

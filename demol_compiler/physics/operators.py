@@ -265,30 +265,46 @@ def collapse_operators(model: LindbladModel) -> list[np.ndarray]:
     return [c for c in out if np.any(c)]
 
 
+def mode_rates(model: LindbladModel) -> list[tuple[int, float, float, float]]:
+    """(levels, down rate, up rate, white dephasing rate) of each mode, transmon first (1/ns):
+    kappa (1 + n_th) of D[a], kappa n_th of D[a^dag] and the gamma of a white (gamma/2) D[a^dag a]
+    (0 for low-frequency noise, whose jump is dense: `dressed_number`)."""
+    table = [(model.n_q, model.kappa_q * (1.0 + model.nth_q), model.kappa_q * model.nth_q,
+              model.gamma_q if model.noise_q == "white" else 0.0),
+             (model.n_r, model.kappa_r * (1.0 + model.nth_r), model.kappa_r * model.nth_r,
+              model.gamma_r if model.noise_r == "white" else 0.0)]
+    if model.has_filter:
+        table.append((model.n_f, model.kappa_f * (1.0 + model.nth_f), model.kappa_f * model.nth_f, 0.0))
+    return table
+
+
 def jump_rates(model: LindbladModel) -> tuple[float, float, float, float]:
     """(kq_dn, kq_up, kr_dn, kr_up) (1/ns): the rates of D[a_q], D[a_q^dag], D[a_r],
     D[a_r^dag] in Eq. (3), kappa (1 + n_th) down and kappa n_th up."""
-    return (model.kappa_q * (1.0 + model.nth_q), model.kappa_q * model.nth_q,
-            model.kappa_r * (1.0 + model.nth_r), model.kappa_r * model.nth_r)
+    (_, kq_dn, kq_up, _), (_, kr_dn, kr_up, _) = mode_rates(model)[:2]
+    return kq_dn, kq_up, kr_dn, kr_up
 
 
 def dissipator_diagonal(model: LindbladModel) -> np.ndarray:
-    """C (N_q, N_r, N_q, N_r) with the non-jump part of the dissipator equal to C o rho: minus
-    half the anti-commutator rates plus the dephasing terms (gamma/2) n_i n_j (1/ns). On the top
-    level of each truncated mode a a^dag counts as 0 instead of n + 1, so that the truncated
-    thermal channel stays trace preserving. Frame invariant; shared by both solver kernels."""
-    nq, nr = model.n_q, model.n_r
-    kq_dn, kq_up, kr_dn, kr_up = jump_rates(model)
-    nqv = np.arange(nq, dtype=np.float64)
-    nrv = np.arange(nr, dtype=np.float64)
-    up_q = np.where(nqv < nq - 1, nqv + 1.0, 0.0)
-    up_r = np.where(nrv < nr - 1, nrv + 1.0, 0.0)
-    gam_q = kq_dn * nqv + kq_up * up_q + 0.5 * model.gamma_q * nqv**2
-    gam_r = kr_dn * nrv + kr_up * up_r + 0.5 * model.gamma_r * nrv**2
-    gam = gam_q[:, None] + gam_r[None, :]
-    return (0.5 * model.gamma_q * nqv[:, None, None, None] * nqv[None, None, :, None]
-            + 0.5 * model.gamma_r * nrv[None, :, None, None] * nrv[None, None, None, :]
-            - 0.5 * (gam[:, :, None, None] + gam[None, None, :, :]))
+    """C of shape model.state_shape with the non-jump part of the dissipator equal to C o rho:
+    minus half the anti-commutator rates plus the white dephasing terms (gamma/2) n_a n_b (1/ns).
+    On the top level of each truncated mode a a^dag counts as 0 instead of n + 1, so that the
+    truncated thermal channel stays trace preserving. Frame invariant; shared by the solver
+    kernels (`rhs`, `rhs_modes`, `fused`)."""
+    modes = mode_rates(model)
+    k = len(modes)
+    gam = np.zeros(model.mode_levels)
+    deph = np.zeros(model.state_shape)
+    for axis, (n, k_dn, k_up, white) in enumerate(modes):
+        nv = np.arange(n, dtype=np.float64)
+        up = np.where(nv < n - 1, nv + 1.0, 0.0)
+        shape = [1] * k
+        shape[axis] = n
+        gam = gam + (k_dn * nv + k_up * up + 0.5 * white * nv**2).reshape(shape)
+        left, right = [1] * (2 * k), [1] * (2 * k)
+        left[axis], right[k + axis] = n, n
+        deph = deph + 0.5 * white * nv.reshape(left) * nv.reshape(right)
+    return deph - 0.5 * (gam.reshape(gam.shape + (1,) * k) + gam.reshape((1,) * k + gam.shape))
 
 
 def bare_energies(model: LindbladModel) -> np.ndarray:

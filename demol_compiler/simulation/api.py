@@ -31,11 +31,10 @@ def _as_pair(drives) -> tuple[Any, Any]:
     if drives is None:
         return None, None
     if isinstance(drives, dict):
-        unknown = set(drives) - {"transmon", "resonator", "filter"}
-        if unknown or {"resonator", "filter"} <= set(drives):
-            raise ValueError(f"drives: targets {sorted(drives)}; use 'transmon' and one readout drive, "
-                             "'resonator' (or 'filter', the same readout line on a filter device)")
-        return drives.get("transmon"), drives.get("resonator", drives.get("filter"))
+        unknown = set(drives) - {"transmon", "resonator"}
+        if unknown:
+            raise ValueError(f"drives: unknown targets {sorted(unknown)}; use 'transmon' and 'resonator'")
+        return drives.get("transmon"), drives.get("resonator")
     q, r = drives
     return q, r
 

@@ -257,6 +257,13 @@ def numba_available() -> bool:
     return True
 
 
+def _refusal(backend, model) -> str | None:
+    """Why `backend` cannot solve `model` (None: it can, or no model given). `unsupported` is
+    optional in the protocol, so a third-party backend without it solves every model."""
+    unsupported = getattr(backend, "unsupported", None)
+    return None if model is None or unsupported is None else unsupported(model)
+
+
 def resolve_backend(requested: str | None, model: LindbladModel | None = None) -> str:
     """The registered backend's name for a requested one (None: $DEMOL_SIM_BACKEND, else
     'auto' = numba when installed, jax runs on CPU and numba solves `model`, else jax).
@@ -270,10 +277,10 @@ def resolve_backend(requested: str | None, model: LindbladModel | None = None) -
     if choice == "auto":
         from ..jax64 import jax
 
-        fits = model is None or get_backend("numba").unsupported(model) is None
+        fits = _refusal(get_backend("numba"), model) is None
         return "numba" if numba_available() and jax.default_backend() == "cpu" and fits else "jax"
     impl = get_backend(choice)
-    reason = impl.unavailable() or (getattr(impl, "unsupported", lambda m: None)(model) if model is not None else None)
+    reason = impl.unavailable() or _refusal(impl, model)
     if reason:
         raise ValueError(reason)
     return choice

@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..jax64 import jax, jnp
-from ..physics.operators import LindbladModel, bare_energies, dressed_number
+from ..physics.operators import LindbladModel, bare_energies, dissipator_diagonal, dressed_number, mode_rates
 
 __all__ = ["make_rhs_modes"]
 
@@ -39,42 +39,6 @@ def _shift_act(v, coeff, axis: int):
     return jnp.pad(lower, pad_lo) + jnp.pad(upper, pad_hi)
 
 
-def _level_rates(n: int, k_dn: float, k_up: float, gamma_white: float) -> np.ndarray:
-    """Per-level out-rate of one mode's bare jumps and white dephasing (1/ns): k_dn n +
-    k_up (n + 1) (0 on the top level, so that the truncated channel keeps the trace) + gamma n^2 / 2."""
-    nv = np.arange(n, dtype=np.float64)
-    up = np.where(nv < n - 1, nv + 1.0, 0.0)
-    return k_dn * nv + k_up * up + 0.5 * gamma_white * nv**2
-
-
-def _diagonal(model: LindbladModel, modes: list[tuple[int, float, float, float]]) -> np.ndarray:
-    """C of shape state_shape: -(gam_a + gam_b)/2 + sum over white modes (gamma/2) n_a n_b."""
-    k = len(modes)
-    gam = np.zeros(model.mode_levels)
-    deph = np.zeros(model.state_shape)
-    for axis, (n, k_dn, k_up, gw) in enumerate(modes):
-        shape = [1] * k
-        shape[axis] = n
-        gam = gam + _level_rates(n, k_dn, k_up, gw).reshape(shape)
-        nv = np.arange(n, dtype=np.float64)
-        left = [1] * (2 * k)
-        right = [1] * (2 * k)
-        left[axis], right[k + axis] = n, n
-        deph = deph + 0.5 * gw * nv.reshape(left) * nv.reshape(right)
-    return deph - 0.5 * (gam.reshape(gam.shape + (1,) * k) + gam.reshape((1,) * k + gam.shape))
-
-
-def _mode_table(model: LindbladModel) -> list[tuple[int, float, float, float]]:
-    """(levels, down rate, up rate, white dephasing rate) per mode (1/ns)."""
-    white_q = model.gamma_q if model.noise_q == "white" else 0.0
-    white_r = model.gamma_r if model.noise_r == "white" else 0.0
-    table = [(model.n_q, model.kappa_q * (1.0 + model.nth_q), model.kappa_q * model.nth_q, white_q),
-             (model.n_r, model.kappa_r * (1.0 + model.nth_r), model.kappa_r * model.nth_r, white_r)]
-    if model.has_filter:
-        table.append((model.n_f, model.kappa_f * (1.0 + model.nth_f), model.kappa_f * model.nth_f, 0.0))
-    return table
-
-
 def _jump_slices(k: int, axis: int, down: bool):
     """Index tuples (target, source) of a rho a^dag (down) or a^dag rho a (up) on mode `axis`."""
     lo, hi = slice(None, -1), slice(1, None)
@@ -87,14 +51,14 @@ def _jump_slices(k: int, axis: int, down: bool):
 
 def make_rhs_modes(model: LindbladModel):
     """rhs(t, rho, omega_q, omega_ro) -> d rho_I / dt for rho_I of shape model.state_shape."""
-    table = _mode_table(model)
+    table = mode_rates(model)
     k = len(table)
     sq, sr = np.sqrt(np.arange(1, model.n_q, dtype=np.float64)), np.sqrt(np.arange(1, model.n_r, dtype=np.float64))
     sf = np.sqrt(np.arange(1, model.n_f, dtype=np.float64))
     w_tr = model.transmon_transitions()
     g, j, w_r, w_f = model.g, model.j, model.omega_r, model.omega_f
     on_filter = model.has_filter and model.readout_mode == "filter"
-    diag = jnp.asarray(_diagonal(model, table))
+    diag = jnp.asarray(dissipator_diagonal(model))
     dq_shape = [1] * (2 * k)
     dq_shape[0], dq_shape[k] = model.n_q - 1, model.n_q - 1
     dq = np.subtract.outer(np.arange(model.n_q - 1), np.arange(model.n_q - 1)).astype(np.float64).reshape(dq_shape)
