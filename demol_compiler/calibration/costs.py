@@ -37,7 +37,7 @@ class StageCost:
         `simulation.backends.resolve_backend` does, when the cost has its pieces) or 'jax'."""
         from ..simulation.backends import resolve_backend
 
-        if self.of_states is not None and resolve_backend(backend) == "numba":
+        if self.of_states is not None and resolve_backend(backend, self.model) == "numba":
             from ..simulation.adjoint import AdjointGradient
 
             return AdjointGradient(self.model, self.rho0, self.drives_of, self.param.duration, self.dt,

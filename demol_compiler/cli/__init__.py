@@ -77,7 +77,7 @@ def _parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="lab-frame Lindblad simulation of the played schedule")
     p.add_argument("file")
     p.add_argument("--initial", action="append", default=[], help="initial transmon state(s): g, e, f, e+0.1f (repeat or comma-separate)")
-    p.add_argument("--levels", type=_levels, default=None, help="truncation N_Q,N_R (default: the spec's, 5,25 for paper)")
+    p.add_argument("--levels", type=_levels, default=None, help="truncation N_Q,N_R, or N_Q,N_R,N_F with a Purcell filter (default: the spec's, 5,25 for paper)")
     p.add_argument("--t-start", type=_non_negative, default=0.0, metavar="NS")
     p.add_argument("--t-stop", type=_positive, default=None, metavar="NS", help="default: end of the schedule")
     p.add_argument("--observe-every", type=_positive, default=1.0, metavar="NS")

@@ -108,15 +108,19 @@ def _parse_replace(items: list[str]) -> dict[str, str]:
     return out
 
 
-def _levels(text: str) -> tuple[int, int]:
-    """argparse type of --levels: N_Q,N_R."""
+def _levels(text: str) -> tuple[int, ...]:
+    """argparse type of --levels: N_Q,N_R, or N_Q,N_R,N_F for a device with a Purcell filter."""
     try:
-        nq, nr = (int(x) for x in text.split(","))
+        levels = tuple(int(x) for x in text.split(","))
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected N_Q,N_R (e.g. 5,25), got {text!r}") from None
-    if nq < 3 or nr < 2:
+        levels = ()
+    if len(levels) not in (2, 3):
+        raise argparse.ArgumentTypeError(f"expected N_Q,N_R (e.g. 5,25) or N_Q,N_R,N_F, got {text!r}")
+    if levels[0] < 3 or levels[1] < 2:
         raise argparse.ArgumentTypeError(f"{text}: need at least 3 transmon and 2 resonator levels")
-    return nq, nr
+    if len(levels) == 3 and levels[2] < 2:
+        raise argparse.ArgumentTypeError(f"{text}: need at least 2 filter levels")
+    return levels
 
 
 def _initial(items: list[str]) -> list[str]:
@@ -124,15 +128,17 @@ def _initial(items: list[str]) -> list[str]:
     return out or ["g"]
 
 
-def _backend(name: str | None) -> str:
-    """The simulator backend a command uses (--backend, else $DEMOL_SIM_BACKEND, else auto),
-    checked before any work starts."""
+def _backend(name: str | None) -> str | None:
+    """The simulator backend a command asks for (--backend, else None: $DEMOL_SIM_BACKEND, else
+    auto), checked before any work starts. The request itself is returned: 'auto' is resolved
+    where the model is known (`simulate`), since the fused kernels do not solve every model."""
     from ..simulation.backends import resolve_backend
 
     try:
-        return resolve_backend(name)
+        resolve_backend(name)
     except ValueError as exc:
         raise DemolError(f"--backend {name}: {exc}" if name else str(exc)) from None
+    return name
 
 
 def _check_folder(path: str | None, what: str) -> None:

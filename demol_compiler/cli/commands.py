@@ -220,7 +220,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     write_json(args.out, data, "simulation result")
     pg = ", ".join(f"{lab}: P_g={result.populations[k, -1, 0]:.5f}" for k, lab in enumerate(result.labels))
     err = "" if result.integration_error is None else f", integration error <= {float(np.max(result.integration_error)):.2e}"
-    print(f"wrote {args.out}: {result.times[-1]:.1f} ns at {result.levels[0]}x{result.levels[1]} in {result.wall_time:.1f} s "
+    print(f"wrote {args.out}: {result.times[-1]:.1f} ns at {'x'.join(str(n) for n in result.levels)} in {result.wall_time:.1f} s "
           f"[{result.backend}] ({pg}{err})")
     return 0
 

@@ -55,7 +55,17 @@ from ..physics.operators import LindbladModel
 from .sse_ops import axpy, lower_op, raise_op, scaled, x_act
 from .sse_problem import THRESHOLD_STREAM, Measurement, TimeGrid, Trajectories
 
-__all__ = ["SSEIntegrator"]
+__all__ = ["SSEIntegrator", "unsupported_model"]
+
+
+def unsupported_model(model: LindbladModel) -> str | None:
+    """None when the SME solves `model`, else why not: it solves the two-mode model with white
+    noise (a filter's output, sqrt(eta kappa_f) a_f, is not monitored yet)."""
+    if model.two_mode:
+        return None
+    return (f"the SME readout checker solves the two-mode model with white noise; {model.name or 'this model'} "
+            "has a Purcell filter or low-frequency dephasing, whose readout (monitoring the filter's output) "
+            "is not supported yet")
 
 
 class SSEIntegrator:
@@ -84,6 +94,9 @@ class SSEIntegrator:
         milstein: bool = True,
         backend: str = "auto",
     ):
+        reason = unsupported_model(model)
+        if reason:
+            raise ValueError(reason)
         self.model, self.grid, self.measurement = model, grid, measurement
         self.store_states = store_states
         nq, nr = model.n_q, model.n_r

@@ -225,7 +225,7 @@ def simulate(
         integration_error=None if err is None else np.broadcast_to(np.asarray(err, dtype=float), (batch,)).copy(),
         wall_time=time.perf_counter() - t0,
         dt=dt_used,
-        levels=model.levels,
+        levels=model.mode_levels,
         labels=labels,
         error_method=method,
         backend=backend,

@@ -39,7 +39,7 @@ class SimulationResult:
     integration_error: np.ndarray | None
     wall_time: float
     dt: float
-    levels: tuple[int, int]
+    levels: tuple[int, ...]  # (N_q, N_r), or (N_q, N_r, N_f) with a Purcell filter
     labels: list[str] = field(default_factory=list)
     error_method: str = "none"
     backend: str = "jax"

@@ -89,9 +89,9 @@ def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: 
     from ..simulation.backends import resolve_backend
     from ..simulation.numba_runner import NumbaRunner, core_budget
 
-    if resolve_backend(backend) != "numba":
-        return None
     model = build_model(schedule.device, schedule.timed.qubit, levels)
+    if resolve_backend(backend, model) != "numba":
+        return None
     drives = drives_from_schedule(schedule)
     dt = default_dt(model, drives)
     runner = NumbaRunner(model, dt, True, 1)
@@ -332,12 +332,16 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
     `extra_etas`: further measurement efficiencies for the SME readout (each one more run
     of `shots` trajectories, same seed), reported under readout.other_eta."""
     from ..readout import run_readout
+    from ..readout.sse import unsupported_model
     from ..simulation import build_model
 
     wall = time.perf_counter()
     q = schedule.device.qubit(schedule.timed.qubit)
     levels = verify_levels(schedule, levels, fast)
     model = build_model(schedule.device, schedule.timed.qubit, levels)
+    refusal = unsupported_model(model)
+    if refusal:  # before the long Lindblad runs, not after them
+        raise ValueError(refusal)
     # The full run, the stage-alone checks and the SME readout are independent: they run
     # concurrently (threads; each simulation releases the GIL), so both cores stay busy while
     # the full run's third state would otherwise run alone. The full run and each SME readout

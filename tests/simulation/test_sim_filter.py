@@ -169,3 +169,26 @@ def test_paper_purcell_compiles_and_its_readout_line_drives_the_filter(purcell, 
     assert loaded.duration <= 1000.0 + 1e-9
     drives = drives_from_schedule(loaded)
     assert drives["resonator"] is not None  # the readout drive, applied to the filter by the model
+
+
+def test_the_cli_on_a_filter_schedule(purcell, tmp_path, capsys):
+    """demol simulate runs it on jax at N_Q,N_R,N_F (auto resolved with the model, not numba);
+    demol readout and verify refuse it at once (the SME does not monitor a filter yet), rc 2, no file."""
+    import json
+
+    import demol_compiler as demol
+    from demol_compiler.cli import main
+
+    path = tmp_path / "pp.h5"
+    demol.save_schedule(demol.compile_schedule(purcell, demol.DemolitionMeasure(qubit="q0"), calibrate=False), path)
+    out = tmp_path / "sim.json"
+    assert main(["simulate", str(path), "--levels", "3,5,3", "--t-stop", "0.5", "--quiet", "--out", str(out)]) == 0
+    result = json.loads(out.read_text())
+    assert result["backend"] == "jax" and result["levels"] == [3, 5, 3]
+    for command in (["readout", str(path), "--shots", "8"], ["verify", str(path), "--fast", "--shots", "8"]):
+        target = tmp_path / f"{command[0]}.json"
+        capsys.readouterr()
+        assert main(command + ["--quiet", "--out", str(target)]) == 2
+        err = capsys.readouterr().err
+        assert "SME readout checker" in err and "Purcell filter" in err
+        assert not target.exists()
