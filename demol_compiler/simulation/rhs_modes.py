@@ -8,8 +8,8 @@ as shifted, phase-weighted slices as in `rhs`: with a_f(t) = a_f e^{-i w_f t},
 X_ro the readout drive's mode (resonator or filter). D[a_r], D[a_f] and the white D[n] are frame
 invariant; D[a_q] carries e^{-i delta (i - j) t} as in `rhs`. A low-frequency dephasing jump
 L = `physics.operators.dressed_number` is dense in the bare basis; its interaction-picture
-form is L_ab e^{i (E_a - E_b) t}, and its term L rho L - (L^2 rho + rho L^2)/2 costs four dense
-products per evaluation. Units: t in ns, drives in rad/ns.
+form is L_ab e^{i (E_a - E_b) t}, and its term L rho L - (L^2 rho + rho L^2)/2 costs three dense
+products per evaluation (rho L^2 = (L^2 rho)^dag for a Hermitian rho). Units: t in ns, drives in rad/ns.
 """
 
 from __future__ import annotations
@@ -69,7 +69,8 @@ def make_rhs_modes(model: LindbladModel):
         bare_rates.append((axis, k_dn, k_up, jnp.asarray(np.multiply.outer(s, s).reshape(shape))))
     lf = [np.sqrt(0.5 * getattr(model, f"gamma_{m}")) * dressed_number(model, m)
           for m in ("q", "r") if getattr(model, f"noise_{m}") == "low_frequency" and getattr(model, f"gamma_{m}")]
-    lf_pairs = [(jnp.asarray(L), jnp.asarray(L @ L)) for L in lf]
+    lf_ops = [jnp.asarray(L) for L in lf]
+    lf_square = jnp.asarray(sum(L @ L for L in lf)) if lf else None  # sum of L^2: one anticommutator
     energies = jnp.asarray(bare_energies(model))
     d = model.dim
     left_axes = tuple(range(k))
@@ -103,14 +104,15 @@ def make_rhs_modes(model: LindbladModel):
             if k_up:
                 tgt, src = _jump_slices(k, axis, False)
                 out = out.at[tgt].add((k_up * weight * jnp.conj(phase)) * rho[src])
-        if lf_pairs:
+        if lf_ops:
             z = jnp.exp(1j * energies * t)
             frame = z[:, None] * jnp.conj(z)[None, :]
             flat = jnp.reshape(rho, (d, d))
-            extra = jnp.zeros((d, d), jnp.complex128)
-            for lop, l2 in lf_pairs:
-                li, l2i = frame * lop, frame * l2
-                extra = extra + li @ flat @ li - 0.5 * (l2i @ flat + flat @ l2i)
+            half = (frame * lf_square) @ flat  # L^2 rho; rho L^2 is its adjoint (rho Hermitian)
+            extra = -0.5 * (half + jnp.conj(half.T))
+            for lop in lf_ops:
+                li = frame * lop
+                extra = extra + li @ flat @ li
             out = out + jnp.reshape(extra, rho.shape)
         return out
 
