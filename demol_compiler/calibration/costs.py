@@ -34,10 +34,13 @@ class StageCost:
 
     def value_and_grad(self, backend: str | None = "auto"):
         """x -> (cost, gradient) as numpy: 'numba' (the adjoint; 'auto' picks it as
-        `simulation.backends.resolve_backend` does, when the cost has its pieces) or 'jax'."""
+        `simulation.backends.resolve_backend` does, when the cost has its pieces and the adjoint
+        solves the model, `simulation.adjoint.supports`) or 'jax'."""
+        from ..simulation.adjoint import supports
         from ..simulation.backends import resolve_backend
 
-        if self.of_states is not None and resolve_backend(backend, self.model) == "numba":
+        if (self.of_states is not None and resolve_backend(backend, self.model) == "numba"
+                and supports(self.model)):
             from ..simulation.adjoint import AdjointGradient
 
             return AdjointGradient(self.model, self.rho0, self.drives_of, self.param.duration, self.dt,

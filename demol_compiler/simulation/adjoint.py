@@ -30,10 +30,16 @@ from .drives import split_drive
 from .numba_runner import kernel_constants
 from ..physics.operators import LindbladModel
 
-__all__ = ["AdjointGradient", "value_and_grad", "time_grid", "SEGMENT_STEPS"]
+__all__ = ["AdjointGradient", "value_and_grad", "time_grid", "supports", "SEGMENT_STEPS"]
 
 #: Steps per recomputed segment: its stage inputs are kept (n_st x D^2 complex each step).
 SEGMENT_STEPS = 32
+
+
+def supports(model: LindbladModel) -> bool:
+    """True when the adjoint kernels (`fused`, two-mode) solve `model`; a Purcell filter or
+    low-frequency dephasing (`fused_modes` forward only) takes jax's gradients."""
+    return model.two_mode
 
 
 def time_grid(t_stop: float, dt: float, n_intervals: int) -> tuple[int, float]:
@@ -106,6 +112,10 @@ class AdjointGradient:
 
         from .numba_runner import core_budget
 
+        if not supports(model):
+            raise ValueError(f"the numba adjoint solves the two-mode model with white noise only; "
+                             f"{model.name or 'this model'} has a Purcell filter or low-frequency dephasing: "
+                             "differentiate with jax (StageCost.value_and_grad('jax'))")
         self.model = model
         self.rho0 = np.asarray(rho0, dtype=np.complex128)
         self.n_intervals = int(n_intervals)

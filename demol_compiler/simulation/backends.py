@@ -5,7 +5,7 @@ Two built-in implementations of the same equations, step and time grid:
   'jax'   -- `integrate` (XLA): the reference, differentiable (`evolve`), runs on GPU;
   'numba' -- `fused` (optional dependency, `pip install "demol-compiler[fast]"`): about 2.5x
              faster per state on CPU (docs/benchmarks.md); gradients through its adjoint
-             (`adjoint`).
+             (`adjoint`); a Purcell filter or low-frequency dephasing runs `fused_modes`.
 'auto' picks numba when it is installed and jax runs on CPU, else jax. The environment
 variable DEMOL_SIM_BACKEND (a registered name or auto) overrides the default of `simulate`.
 Other distributions add backends through the entry-point group `demol_compiler.backends`
@@ -42,7 +42,7 @@ class BatchJob:
     interaction-picture state (`rhs`) from t = 0 in n_obs intervals of steps_per_obs fixed steps
     of dt (ns), on the grid `tableau.stage_times` gives, with the drive values
     kind_q.evaluate(times, params_q) (rad/ns; params with a leading batch axis when batched_q).
-    rho0: (B, N_q, N_r, N_q, N_r). chunk: intervals between calls of advance_bar(states) (the
+    rho0: (B,) + model.state_shape. chunk: intervals between calls of advance_bar(states) (the
     progress bar); sync_each_chunk: a bar is shown (asynchronous backends wait for each chunk)."""
 
     model: LindbladModel
@@ -69,7 +69,7 @@ class SimulatorBackend:
     unavailable() -> str | None: None when usable here, else why not (e.g. what to install).
     unsupported(model) -> str | None (optional): None when it solves `model`, else why not.
     workers(batch) -> int: threads `simulate` runs the batch's states in (1: all in one call).
-    group(job) -> run(slice) -> (rho (b, N_q, N_r, N_q, N_r), err (b,) or scalar, observables):
+    group(job) -> run(slice) -> (rho (b,) + model.state_shape, err (b,) or scalar, observables):
         run integrates the states job.rho0[slice] and returns their final interaction-picture
         states, their summed embedded error estimates (0 without job.with_error), and
         `result.observables_numpy` of the state after each of the n_obs intervals, stacked on
@@ -162,10 +162,9 @@ class NumbaBackend(SimulatorBackend):
         return None if numba_available() else 'backend "numba" needs numba: pip install "demol-compiler[fast]" (or pip install numba)'
 
     def unsupported(self, model: LindbladModel) -> str | None:
-        if model.two_mode:
-            return None
-        return (f"backend \"numba\" solves the two-mode model with white noise only; {model.name or 'this model'} "
-                "has a Purcell filter or low-frequency dephasing: use --backend jax (or auto)")
+        """None: every model (`fused` for the two-mode one, `fused_modes` for a Purcell filter or
+        low-frequency dephasing, through `numba_runner.NumbaRunner`)."""
+        return None
 
     def workers(self, batch: int) -> int:
         """Every state its own thread up to twice the core count, so that e.g. three states on two
@@ -181,7 +180,7 @@ class NumbaBackend(SimulatorBackend):
 
     def group(self, job: BatchJob):
         model, dt = job.model, job.dt
-        nq, nr, d = model.n_q, model.n_r, model.dim
+        d, shape = model.dim, model.state_shape
         team = team_size(job.rho0.shape[0], d)  # threads each state's rows may be split between
         as_f64 = functools.partial(np.asarray, dtype=np.float64)
         pq_np, pr_np = _cast_params(job.params_q, as_f64), _cast_params(job.params_r, as_f64)
@@ -201,10 +200,10 @@ class NumbaBackend(SimulatorBackend):
                         times = runner.stage_times(n0, steps)
                         err += runner.advance(rho, times, job.kind_q.evaluate(times, pqb, xp=np),
                                               job.kind_r.evaluate(times, prb, xp=np), first_step=n0)
-                    obs.append(observables_numpy(model, rho.reshape(1, nq, nr, nq, nr)))
+                    obs.append(observables_numpy(model, rho.reshape((1,) + shape)))
                     if (k + 1) % job.chunk == 0:
                         job.advance_bar(1)
-                rhos.append(rho.reshape(nq, nr, nq, nr))
+                rhos.append(rho.reshape(shape))
                 errs.append(err)
                 per_state.append({key: np.concatenate([o[key] for o in obs], axis=0) for key in obs[0]})
             stacked = {key: np.stack([p[key] for p in per_state]) for key in per_state[0]}

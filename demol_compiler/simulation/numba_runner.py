@@ -11,10 +11,11 @@ import threading
 import numpy as np
 
 from . import tableau as tb
-from ..physics.operators import LindbladModel, dissipator_diagonal, jump_rates
+from ..physics.operators import (LindbladModel, bare_energies, dissipator_diagonal, dressed_number, jump_rates,
+                                 mode_rates)
 
 __all__ = ["ENV_THREADS", "MAX_TEAM", "MIN_TEAM_ROWS", "thread_cap", "core_budget", "team_size", "kernel_constants",
-           "NumbaRunner", "runner_for_this_thread"]
+           "modes_constants", "NumbaRunner", "ModesRunner", "runner_for_this_thread"]
 
 
 #: Most threads one state's rows are split between, and the fewest rows each must own (both
@@ -102,7 +103,13 @@ class NumbaRunner:
     """Integrates one state at a time with the fused kernels, its rows split between up to
     `threads` threads (the calling one and a pool of helpers). An instance owns its work buffers
     and must not be used by two threads at once: each calling thread takes its own
-    (`runner_for_this_thread`)."""
+    (`runner_for_this_thread`). A model that is not `two_mode` (a Purcell filter or
+    low-frequency dephasing) gets a `ModesRunner` (`fused_modes`), with the same interface."""
+
+    def __new__(cls, model: LindbladModel, *args, **kwargs):
+        if cls is NumbaRunner and not model.two_mode:
+            return super().__new__(ModesRunner)
+        return super().__new__(cls)
 
     def __init__(self, model: LindbladModel, dt: float, with_error: bool, threads: int = 1):
         from . import fused
@@ -151,14 +158,9 @@ class NumbaRunner:
             orr = np.ascontiguousarray(omega_r, dtype=np.float64)
             sync = np.zeros(SYNC_SIZE, np.int64)
             err_sq = np.zeros((team, oq.shape[0]))
-            m = self.model
 
             def run(tid: int) -> bool:
-                u, cvec, c_dn = self.private[tid]
-                return self._fused.interval(tid, team, sync, rho, ts, self.dt, oq, orr, self.a, self.b,
-                                            self.e, self.n_st, tb.N_STAGES_SOLUTION, self.with_error,
-                                            int(first_step), tb.ERROR_STRIDE, m.n_q, m.n_r, self.sq, self.sr, self.w_tr, self.consts, self.diag,
-                                            self.ks, self.yi2, self.m, err_sq, u, cvec, c_dn, self.w)
+                return self._interval(tid, team, sync, rho, ts, oq, orr, err_sq, int(first_step))
 
             if team == 1:
                 run(0)
@@ -188,6 +190,106 @@ class NumbaRunner:
         if not self.with_error:
             return 0.0
         return tb.ERROR_STRIDE * self.dt * float(np.sum(np.sqrt(err_sq.sum(axis=0))))
+
+    def _interval(self, tid, team, sync, rho, ts, oq, orr, err_sq, first_step) -> bool:
+        """Thread tid's part of `advance` (`fused.interval`)."""
+        m = self.model
+        u, cvec, c_dn = self.private[tid]
+        return self._fused.interval(tid, team, sync, rho, ts, self.dt, oq, orr, self.a, self.b,
+                                    self.e, self.n_st, tb.N_STAGES_SOLUTION, self.with_error,
+                                    first_step, tb.ERROR_STRIDE, m.n_q, m.n_r, self.sq, self.sr, self.w_tr,
+                                    self.consts, self.diag, self.ks, self.yi2, self.m, err_sq, u, cvec, c_dn, self.w)
+
+
+def modes_constants(model: LindbladModel) -> dict[str, np.ndarray]:
+    """The model's constants as `fused_modes` takes them (rad/ns, 1/ns): dims (N_q, N_r, N_f,
+    readout on the filter, number of low-frequency jumps), the sqrt(n) ladders sq, sr, sf, the
+    transmon transitions w_tr, freqs (w_r, w_f, delta), consts (g, J), rates (down, up of each
+    mode, `mode_rates`), the dissipator diagonal (D, D), the jump weights wr, wf (sqrt(level + 1)
+    below the top level, else 0), the bare energies and the ELL tables (`fused_modes.lf_tables`)
+    of the low-frequency jumps sqrt(gamma / 2) L_pair (`dressed_number` of the pair)."""
+    from .fused_modes import lf_tables
+
+    nq, nr, nf, d = model.n_q, model.n_r, model.n_f, model.dim
+    pair = model.replace(n_f=1) if model.has_filter else model
+    ops = [np.sqrt(0.5 * getattr(model, f"gamma_{k}")) * dressed_number(pair, k) for k in ("q", "r")
+           if getattr(model, f"noise_{k}") == "low_frequency" and getattr(model, f"gamma_{k}")]
+    count, index, value = lf_tables(ops)
+    table = mode_rates(model)
+    rates = np.zeros(6)
+    for n, (_, k_dn, k_up, _) in enumerate(table):
+        rates[2 * n], rates[2 * n + 1] = k_dn, k_up
+    r_level, f_level = (np.arange(d) // nf) % nr, np.arange(d) % nf
+    on_filter = int(model.has_filter and model.readout_mode == "filter")
+    return dict(
+        dims=np.array([nq, nr, nf, on_filter, len(ops)], np.int64),
+        sq=np.sqrt(np.arange(1, nq, dtype=np.float64)), sr=np.sqrt(np.arange(1, nr, dtype=np.float64)),
+        sf=np.sqrt(np.arange(1, nf, dtype=np.float64)),
+        w_tr=np.asarray(model.transmon_transitions(), dtype=np.float64),
+        freqs=np.array([model.omega_r, model.omega_f, model.delta]), consts=np.array([model.g, model.j]),
+        rates=rates, diag=np.ascontiguousarray(dissipator_diagonal(model).reshape(d, d)),
+        wr=np.where(r_level < nr - 1, np.sqrt(r_level + 1.0), 0.0),
+        wf=np.where(f_level < nf - 1, np.sqrt(f_level + 1.0), 0.0),
+        energies=np.ascontiguousarray(bare_energies(model), dtype=np.float64),
+        lf_count=count, lf_index=index, lf_value=value)
+
+
+_MODES_ARGS = ("dims", "sq", "sr", "sf", "w_tr", "freqs", "consts", "rates", "diag", "wr", "wf", "energies",
+               "lf_count", "lf_index", "lf_value")
+
+
+class ModesRunner(NumbaRunner):
+    """`NumbaRunner` for a model with a Purcell filter or low-frequency dephasing: the kernels of
+    `fused_modes`, rows split between a team as in `fused` (same interface)."""
+
+    def __init__(self, model: LindbladModel, dt: float, with_error: bool, threads: int = 1):
+        from . import fused_modes
+
+        self._fused = fused_modes
+        self.model, self.dt, self.with_error = model, float(dt), bool(with_error)
+        self.threads = max(1, int(threads))
+        nq, nr, nf, d = model.n_q, model.n_r, model.n_f, model.dim
+        self.n_st = tb.N_STAGES if with_error else tb.N_STAGES_SOLUTION
+        self.a = np.ascontiguousarray(tb.A[: self.n_st, : self.n_st])
+        self.b = np.ascontiguousarray(tb.B[: self.n_st])
+        self.e = np.ascontiguousarray((tb.B - tb.B_HAT)[: self.n_st])
+        self.constants = modes_constants(model)
+        self._const_args = tuple(self.constants[k] for k in _MODES_ARGS)
+        lf = int(self.constants["dims"][4]) > 0
+        c = np.complex128
+        # shared by the team; the low-frequency buffers only with low-frequency noise
+        self.ks = np.zeros((self.n_st, d, d), c)
+        self.yi2 = np.zeros((2 if self.threads > 1 else 1, d, d), c)
+        self.m = np.zeros((d, d), c)
+        self.xl, self.amat, self.kmat = (np.zeros((d, d) if lf else (1, 1), c) for _ in range(3))
+        # private to each thread: v, p, cq, cr, cf, c_dn, z
+        self.private = [(np.zeros((d, d), c), np.zeros((d, d), c), np.zeros(nq - 1, c), np.zeros(nr - 1, c),
+                         np.zeros(max(nf - 1, 0), c), np.zeros((nq, d), c), np.zeros(d, c))
+                        for _ in range(self.threads)]
+        self._pool = None
+        if self.threads > 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._pool = ThreadPoolExecutor(max_workers=self.threads - 1, thread_name_prefix="demol-team")
+
+    def _interval(self, tid, team, sync, rho, ts, oq, orr, err_sq, first_step) -> bool:
+        """Thread tid's part of `advance` (`fused_modes.interval`)."""
+        f64 = np.float64
+        return self._fused.interval(tid, team, sync, rho, ts, self.dt, oq, orr, self.a, self.b, self.e, self.n_st,
+                                    tb.N_STAGES_SOLUTION, self.with_error, first_step, tb.ERROR_STRIDE,
+                                    *self._const_args, self.ks, self.yi2, self.m, self.xl, self.xl.view(f64),
+                                    self.amat, self.amat.view(f64), self.kmat, self.kmat.view(f64), err_sq,
+                                    *self.private[tid])
+
+    def rhs(self, rho: np.ndarray, t: float, omega_q: float, omega_ro: float) -> np.ndarray:
+        """The right-hand side d rho_I / dt (D, D) at t (ns), drives in rad/ns (one thread; tests)."""
+        f64 = np.float64
+        y = np.array(rho, dtype=np.complex128, order="C")
+        out = np.zeros_like(y)
+        self._fused.rhs(y, out, float(t), float(omega_q), float(omega_ro), *self._const_args, self.m, self.xl,
+                        self.xl.view(f64), self.amat, self.amat.view(f64), self.kmat, self.kmat.view(f64),
+                        *self.private[0])
+        return out
 
 
 _local = threading.local()
