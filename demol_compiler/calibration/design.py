@@ -38,7 +38,7 @@ from ..pulses.builders import EDGE_RISES, flat_top_tone
 __all__ = [
     "FLOQUET_LEVELS", "G_MAX_FRACTION", "chain_residual", "lambda_couplings", "swap_coupling",
     "sideband_tone_amplitude", "converged_sideband", "floquet_levels", "E_MAX_CONVERGED", "RESONANCE_SHIFT_TOLERANCE",
-    "design_qubit_reset", "design_leakage_removal",
+    "design_qubit_reset", "design_leakage_removal", "effective_length",
 ]
 
 FLOQUET_LEVELS = (5, 8)  # (transmon, resonator); the transmon's are the spec's when it has more
@@ -72,26 +72,30 @@ def _chain_liouvillian(couplings: list[float], decay: float, dephasing: float) -
     return lv
 
 
-def chain_residual(couplings: list[float], decay: float, dephasing: float, duration: float) -> float:
-    """Population not in the sink after `duration` ns, starting in the first chain state."""
+def chain_residual(couplings: list[float], decay: float, dephasing: float, duration: float, start: int = 0) -> float:
+    """Population not in the sink after `duration` ns, starting in chain state `start` (0: the first)."""
     lv = _chain_liouvillian(couplings, decay, dephasing)
     n = len(couplings) + 2
     rho0 = np.zeros((n, n))
-    rho0[0, 0] = 1.0
+    rho0[start, start] = 1.0
     rho = (expm(lv * duration) @ rho0.reshape(-1, order="F")).reshape(n, n, order="F")
     return float(1.0 - rho[-1, -1].real)
 
 
-def lambda_couplings(kappa: float, duration: float, g_max: float, gamma: float = 0.0) -> tuple[float, float, float]:
+def lambda_couplings(kappa: float, duration: float, g_max: float, gamma: float = 0.0, starts=None,
+                     xatol: float = 1e-7) -> tuple[float, float, float]:
     """(c1, g~, residual) minimising the population left in the Lambda chain e0 - f0 - g1
     after `duration` ns from |e,0>, with g~ <= g_max (rad/ns); g1 decays at kappa into g0
-    and dephases with the resonator's gamma/2."""
+    and dephases with the resonator's gamma/2. starts: (c1, g~) starting points (default four
+    spread over the couplings that matter); xatol: their tolerance (rad/ns)."""
     def cost(p):
         c1, g = np.abs(p)
         return float(np.log(chain_residual([c1, min(g, g_max)], kappa, 0.5 * gamma, duration) + 1e-300))
 
-    starts = [(0.3 * kappa, 0.4 * kappa), (0.15 * kappa, 0.3 * kappa), (0.5 * kappa, 0.6 * kappa), (0.3 * kappa, 1.0 * kappa)]
-    best = min((minimize(cost, s, method="Nelder-Mead", options={"xatol": 1e-7, "fatol": 1e-9}) for s in starts),
+    if starts is None:
+        starts = [(0.3 * kappa, 0.4 * kappa), (0.15 * kappa, 0.3 * kappa), (0.5 * kappa, 0.6 * kappa),
+                  (0.3 * kappa, 1.0 * kappa)]
+    best = min((minimize(cost, s, method="Nelder-Mead", options={"xatol": xatol, "fatol": 1e-9}) for s in starts),
                key=lambda r: r.fun)
     c1, g = np.abs(best.x)
     return float(c1), float(min(g, g_max)), float(math.exp(best.fun))
@@ -156,7 +160,7 @@ def converged_sideband(device: DeviceSpec, qubit: str, upper, lower, coupling: f
     return amp, res, info
 
 
-def _effective_length(duration: float, t_rise: float) -> float:
+def effective_length(duration: float, t_rise: float) -> float:
     """Flat-top length plus ~sqrt(pi) t_rise for the two erf ramps (ns)."""
     return duration - 2 * EDGE_RISES * t_rise + math.sqrt(math.pi) * t_rise
 
@@ -165,7 +169,7 @@ def design_qubit_reset(device: DeviceSpec, qubit: str, *, duration: float, t_ris
     """Calibrated 'ef' and 'swap' tones of Stage III and a dict of what was found."""
     q = device.qubit(qubit)
     kappa, gamma = resonator_linewidth(q), q.resonator.gamma
-    flat = _effective_length(duration, t_rise)
+    flat = effective_length(duration, t_rise)
     c1, g, residual = lambda_couplings(kappa, flat, g_max_fraction * kappa, gamma)
     amp_swap, swap, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
     f_ef = stark_shifted_transition(device, qubit, (2, 0), (1, 0), amp_swap, swap.frequency,
@@ -186,7 +190,7 @@ def design_leakage_removal(device: DeviceSpec, qubit: str, *, duration: float, t
     """Calibrated Stage II tone ('swap', f0-g1) and a dict of what was found."""
     q = device.qubit(qubit)
     kappa, gamma = resonator_linewidth(q), q.resonator.gamma
-    flat = _effective_length(duration, t_rise)
+    flat = effective_length(duration, t_rise)
     g, residual = swap_coupling(kappa, flat, g_max_fraction * kappa, gamma, photons=1)
     amp, res, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
     line = q.line_for("transmon")[0]

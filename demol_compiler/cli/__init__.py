@@ -44,6 +44,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--option", action="append", default=[], metavar="STAGE.KEY=VALUE",
                    help="a stage option over the spec's pipeline.options, e.g. qubit_reset.duration=500 (repeatable)")
     p.add_argument("--max-duration", type=_positive, default=None, metavar="NS", help="bound on the schedule length (default 1100 ns)")
+    p.add_argument("--budget", type=_positive, default=None, metavar="NS",
+                   help="ns the stage windows are planned into (default: the spec's pipeline.budget, else 1000; at most "
+                        "--max-duration): longer unconstrained windows are re-planned, the trade printed")
     p.add_argument("--no-calibrate", action="store_true",
                    help="do not calibrate stages that have no stored calibration (default: calibrate them, about "
                         "1-2 min on 2 cores, saved to the user store); they use their uncalibrated design, marked in "
@@ -56,6 +59,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--qubit", required=True)
     p.add_argument("--store", default=None, metavar="DIR", help="calibration directory (default: the user store)")
     p.add_argument("--force", action="store_true", help="delete the records in --store DIR first")
+    p.add_argument("--budget", type=_positive, default=None, metavar="NS",
+                   help="ns the stage windows are planned into (default: the spec's pipeline.budget, else 1000)")
     p.add_argument("--no-check", dest="check", action="store_false",
                    help="skip the check of every stage alone with one more transmon level (about 5 min at 5 x 25)")
     p.set_defaults(func=_cmd_calibrate)

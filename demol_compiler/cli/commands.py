@@ -35,7 +35,7 @@ def _cmd_compile(args: argparse.Namespace) -> int:
     device = _load_device(args.device)
     instruction = DemolitionMeasure(qubit=args.qubit, **({"max_duration": args.max_duration} if args.max_duration else {}))
     options = dict(disable=tuple(args.disable), replace=_parse_replace(args.replace), allow_clipping=args.allow_clipping,
-                   options=_parse_options(args.option))
+                   options=_parse_options(args.option), budget=args.budget)
     # first without calibrating (seconds): every error of the spec, the options or legalisation
     # shows before minutes of calibration; then calibrate what has no stored record
     schedule = compile_schedule(device, instruction, **options)
@@ -61,8 +61,10 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     if args.force:
         for old in store_dir.glob("*.json"):
             old.unlink()
-    schedule = compile_schedule(_load_device(args.device), DemolitionMeasure(qubit=args.qubit), calibrate=True, store=store,
-                                progress=True)
+    default_bound = DemolitionMeasure.model_fields["max_duration"].default
+    instruction = DemolitionMeasure(qubit=args.qubit, max_duration=max(default_bound, args.budget or 0.0))
+    schedule = compile_schedule(_load_device(args.device), instruction, calibrate=True, store=store, progress=True,
+                                budget=args.budget)
     print(f"calibrated {args.device} {args.qubit}: {schedule.provenance.calibration or 'nothing to calibrate'} in {store.directories[0]}")
     if args.check:
         _check_calibrated_stages(schedule)

@@ -272,6 +272,16 @@ class PipelineConfig(FrozenModel):
     replace: dict[str, str] = Field(default_factory=dict, description="stage name -> plugin that provides it")
     options: dict[str, dict[str, float | int | str | bool]] = Field(
         default_factory=dict, description="stage name -> {option: value} (see demol plugins, docs/calibration.md)")
+    budget: float | None = Field(
+        default=None, gt=0.0,
+        description="ns the stage windows are planned into (default 1000; never above the instruction's max_duration)")
+
+    @model_serializer(mode="wrap")
+    def _without_unset_budget(self, handler):
+        data = handler(self)
+        if data.get("budget", 0) is None:  # specs without a budget read and hash as before
+            del data["budget"]
+        return data
 
 
 class DeviceSpec(FrozenModel):

@@ -15,7 +15,7 @@ from ..model.instruction import DemolitionMeasure
 from ..model.schedule import Provenance, SampledSchedule, TimedSchedule
 from ..pulses.reconstruction import RULES
 from .context import CompileContext
-from .manager import plan_pipeline, run_lowering, run_stage
+from .manager import plan_pipeline, plan_stage_windows, run_lowering, run_stage
 from .registry import discover_plugins
 
 __all__ = ["compile_schedule"]
@@ -34,13 +34,16 @@ def compile_schedule(
     store: CalibrationStore | None = None,
     progress: bool = False,
     options: dict[str, dict] | None = None,
+    budget: float | None = None,
 ) -> SampledSchedule:
     """Compile `instruction` for `device`. `disable`/`replace` add to the spec's own
     pipeline config; `created` fixes the provenance time stamp (default: now, UTC).
     `options` ({stage: {key: value}}) override the spec's pipeline.options (`--option`).
     Stages use calibrations found in `store` (default: user store, then the shipped one);
     with `calibrate`, missing ones are computed and saved to the store's first directory
-    (`progress`: calibrations that optimise show a progress bar on stderr)."""
+    (`progress`: calibrations that optimise show a progress bar on stderr). `budget` (ns) bounds
+    the planned stage windows (default: the spec's pipeline.budget, else
+    `calibration.budget.DEFAULT_BUDGET`; never above the instruction's max_duration)."""
     device.qubit(instruction.qubit)  # clear error for an unknown qubit
     config = device.pipeline
     plugins = discover_plugins(extra_plugins)
@@ -59,6 +62,8 @@ def compile_schedule(
         calibrate=calibrate,
         progress=progress,
         store=store or CalibrationStore(),
+        active_stages=tuple(p.name for p in stages),
+        budget=budget if budget is not None else config.budget,
     )
     known = {p.name for p in stages} | {lowering.name}
     installed = {reg.name for plugin in plugins for reg in plugin.passes}
@@ -71,6 +76,8 @@ def compile_schedule(
             del ctx.options[stage]
             continue
         raise PipelineError(f"pipeline.options names stage '{stage}', which is not in the pipeline ({', '.join(sorted(known))})")
+    if plan_stage_windows(stages, ctx).replanned:  # said before any stage is designed or calibrated
+        warnings.warn(ctx.window_plan.summary(), DemolWarning, stacklevel=2)
     for planned in stages:
         ctx.schedule = ctx.schedule.append(run_stage(planned, ctx))
     lines = run_lowering(lowering, ctx)

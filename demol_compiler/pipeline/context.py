@@ -6,6 +6,7 @@ import sys
 from dataclasses import dataclass, field
 from functools import cached_property
 
+from ..calibration.budget import DEFAULT_BUDGET, WindowPlan, plan_windows, slot_windows
 from ..calibration.store import CalibrationRecord, CalibrationStore, calibration_key
 from ..errors import PipelineError
 from ..model.device import DeviceSpec, QubitSpec
@@ -34,6 +35,20 @@ class CompileContext:
     used_calibrations: dict[str, str] = field(default_factory=dict)
     uncalibrated: list[str] = field(default_factory=list)  # stages that fell back to their design
     newly_calibrated: list[str] = field(default_factory=list)  # stages calibrated during this compile
+    active_stages: tuple[str, ...] = ()  # the planned stage passes, in order
+    budget: float | None = None  # ns the stage windows are planned into (`calibration.budget`); None: the default
+
+    @cached_property
+    def window_plan(self) -> WindowPlan:
+        """The windows (ns) of the protocol's slots under the duration budget: the smaller of
+        `budget` (default DEFAULT_BUDGET) and the instruction's max_duration."""
+        budget = min(self.budget if self.budget is not None else DEFAULT_BUDGET, self.instruction.max_duration)
+        defaults, fixed = slot_windows(self.device, self.qubit_name, self.active_stages, self.options)
+        return plan_windows(self.device, self.qubit_name, defaults, fixed, budget)
+
+    def window(self, slot: str) -> float:
+        """The planned window (ns) of the built-in slot `slot` (readout_reset, gap1, ...)."""
+        return self.window_plan.windows[slot]
 
     @property
     def qubit_name(self) -> str:

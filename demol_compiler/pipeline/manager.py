@@ -187,6 +187,18 @@ def _build(p: PlannedPass, ctx: CompileContext):
         raise _plugin_failure(p, exc) from None
 
 
+def plan_stage_windows(stages: list[PlannedPass], ctx: CompileContext):
+    """The compile's window plan (`CompileContext.window_plan`), made before any stage runs; an
+    error about one stage's options names that pass and its plugin, as `_build` does."""
+    try:
+        return ctx.window_plan
+    except DemolError as exc:
+        owner = next((p for p in stages if p.name == getattr(exc, "slot", None)), None)
+        if owner is not None:
+            exc.args = (f"pass '{owner.name}' of plugin {owner.plugin.label}: {exc}",)
+        raise
+
+
 def run_stage(p: PlannedPass, ctx: CompileContext) -> StageBlock:
     """Run one stage pass; its block is checked and named after its slot."""
     ctx.current_pass = p.name

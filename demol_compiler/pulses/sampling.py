@@ -37,6 +37,22 @@ def _fraction(x: float) -> Fraction:
     return Fraction(x).limit_denominator(10**9)
 
 
+def _channel_hint(name: str, line: LineSpec, freqs: list[float]) -> str:
+    """The fix for tones too wide for one band: two channels on the line, split at the widest
+    gap between the tones (when each side then fits a band of the line's width)."""
+    gaps = [(b - a, i) for i, (a, b) in enumerate(zip(freqs, freqs[1:]))]
+    _, at = max(gaps)
+    low, high = freqs[: at + 1], freqs[at + 1:]
+    example = (f"channels: {{low: {{sample_rate: {line.sample_rate:g}, if_bandwidth: {line.if_bandwidth:g}}}, "
+               f"high: {{sample_rate: {line.sample_rate:g}, if_bandwidth: {line.if_bandwidth:g}}}}}")
+    if max(low[-1] - low[0], high[-1] - high[0]) <= line.if_bandwidth * (1.0 + 1e-12):
+        return (f"Give line {name} two channels (instrument outputs; each plays the tones its band covers, "
+                f"here {low[0]:.6g}-{low[-1]:.6g} GHz and {high[0]:.6g}-{high[-1]:.6g} GHz), e.g. `{example}` "
+                "(docs/instruments.md; `demol device template` has such a line)")
+    return (f"Give line {name} channels whose bands together cover the tones (e.g. `{example}` and more; "
+            "docs/instruments.md), or use a line with a wider band")
+
+
 def common_duration(duration: float, lines: dict[str, LineSpec], max_duration: float) -> float:
     """Smallest T >= duration (ns) with T * sample_rate a multiple of every line's
     granularity and at least its min_length; a LegalisationError if T > max_duration."""
@@ -91,7 +107,7 @@ def line_lo(schedule: TimedSchedule, name: str, line: LineSpec) -> float:
             raise LegalisationError(
                 f"line {name}: no LO covers its tones: they span {lowest:.6g}-{highest:.6g} GHz "
                 f"({highest - lowest:.6g} GHz), wider than the {line.if_bandwidth:.6g} GHz IF band. Tones: {listed}. "
-                "Use a line with a wider band, or drive the stages from separate lines")
+                + _channel_hint(name, line, sorted(f for *_, f in tones)))
     outside = [(stage, label, f) for stage, label, f in tones if abs(f - lo) > half * (1.0 + 1e-12)]
     if outside:
         listed = "; ".join(f"'{label}' ({stage}) {f:.6g} GHz ({f - lo:+.6g})" for stage, label, f in outside)

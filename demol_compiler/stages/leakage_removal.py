@@ -13,13 +13,13 @@ from __future__ import annotations
 from ..calibration.design import design_leakage_removal
 from ..model.schedule import StageBlock
 from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
-from .common import calibrated_block, quick_sideband_coupling, stark_shifted_tones, tau_r_window
+from .common import calibrated_block, quick_sideband_coupling, stark_shifted_tones
 
 OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: uncalibrated design only
 
 
 def build(ctx) -> StageBlock:
-    window = ctx.option("duration", tau_r_window(ctx, 2.0))  # 200 ns on the paper device
+    window = ctx.window("leakage_removal")  # 200 ns on the paper device (calibration.budget)
     t_rise = ctx.option("t_rise", 4.0)
     block = calibrated_block(ctx, "leakage_removal", design_leakage_removal, window, t_rise)
     if block is not None:

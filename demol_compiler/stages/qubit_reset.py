@@ -15,18 +15,13 @@ import math
 from ..calibration.design import design_qubit_reset
 from ..model.schedule import StageBlock
 from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
-from .common import calibrated_block, quick_sideband_coupling, stark_shifted_tones, tau_r_window
+from .common import calibrated_block, quick_sideband_coupling, stark_shifted_tones
 
 OPTIONS = ("duration", "t_rise", "coupling_fraction")  # coupling_fraction: uncalibrated design only
-#: ns; the paper uses 400 ns. 500 ns measured better from |e> (98.8 -> 99.1 %, 5 x 10) at equal
-#: length of the whole protocol (gap2 is 100 ns instead of 200 ns, see gap_insertion); 450 ns
-#: since Stage I grew to 200 ns for its conditional-displacement readout, so that the
-#: protocol stays 1.0 us (5 x 25 verify: P(g) from e 98.68 % with that Stage I).
-DEFAULT_DURATION_TAU_R = 4.5  # x tau_r = 2 pi / kappa_r: 450 ns on the paper device
 
 
 def build(ctx) -> StageBlock:
-    window = ctx.option("duration", tau_r_window(ctx, DEFAULT_DURATION_TAU_R))
+    window = ctx.window("qubit_reset")  # 450 ns on the paper device (calibration.budget)
     t_rise = ctx.option("t_rise", 4.0)
     block = calibrated_block(ctx, "qubit_reset", design_qubit_reset, window, t_rise)
     if block is not None:

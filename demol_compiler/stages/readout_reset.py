@@ -30,7 +30,7 @@ from ..model.schedule import StageBlock
 from ..physics.linewidths import resonator_field_damping
 from ..errors import PipelineError
 from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
-from .common import flat_top_tone, tau_r_window
+from .common import flat_top_tone
 
 OPTIONS = ("duration", "photons", "t_rise", "readout_fraction", "w_g", "shelve", "shelve_duration", "min_snr",
            "conditional_drive", "conditional_frequency", "optimise", "reset_weight")
@@ -62,8 +62,6 @@ def default_conditional_drive(qubit, transitions) -> float:
     amplitude = LINEAR_DRIVE_RATIO * abs(w_fh - w_d) / math.sqrt(3.0)
     cap = 0.5 * qubit.lines[qubit.line_for("transmon")[0]].full_scale
     return round(min(amplitude, cap), 2)
-#: Default windows in units of the device's tau_r = 2 pi / kappa_r (200 and 100 ns on the paper device).
-DEFAULT_DURATION_TAU_R = {"conditional": 2.0, "dispersive": 1.0}
 #: Version of the optimal-control step of the calibration (part of the calibration key).
 CONTROL_VERSION = 1
 #: The ef pi pulse: a flat-top erf tone of this length (ns) and rise time at the start of the window.
@@ -155,7 +153,7 @@ def _flag(value: float, name: str) -> bool:
 
 def build(ctx) -> StageBlock:
     conditional = ctx.option("conditional_drive", 1.0) > 0.0
-    window = ctx.option("duration", tau_r_window(ctx, DEFAULT_DURATION_TAU_R["conditional" if conditional else "dispersive"]))
+    window = ctx.window("readout_reset")  # calibration.budget: 2 tau_r, 1 tau_r dispersive
     if ctx.option("min_snr", None) is not None:
         record = select_measured(ctx)
         return StageBlock(name="readout_reset", duration=record.duration, pulses=record.pulses)
