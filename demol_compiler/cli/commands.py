@@ -241,8 +241,26 @@ def _cmd_readout(args: argparse.Namespace) -> int:
     write_json(args.out, data, "readout result")
     if args.plot:
         plot_readout(result, args.plot)
-    print(f"wrote {args.out}: SNR {data['snr']:.3f}, F_r {data['fidelity']:.5f}, assignment {data['assignment_fidelity']:.5f} ({data['shots']} shots, eta {data['eta']})")
+    print(f"wrote {args.out}: {_readout_figures(data)} ({data['shots']} shots, eta {data['eta']})")
+    from ..verification.targets import budget_line
+
+    if data.get("error_budget"):
+        print(budget_line(data["error_budget"]))
     return 0
+
+
+def _readout_figures(data: dict) -> str:
+    """'SNR 2.41 ± 0.13, F_r 91.2 ± 1.8 %, F_a 79.3 ± 2.5 % (P(e|g) 6.7 ± 2.3 %, P(g|e) 14.0 ± 2.6 %)': each
+    figure with its bootstrap standard error, rounded to it."""
+    from ..verification.targets import format_with_error
+
+    err = data.get("std_error") or {}
+
+    def f(key, unit=""):
+        return format_with_error(data[key], err.get(key), unit)
+
+    return (f"SNR {f('snr')}, F_r {f('fidelity', '%')}, F_a {f('assignment_fidelity', '%')} "
+            f"(P(e|g) {f('p_e_given_g', '%')}, P(g|e) {f('p_g_given_e', '%')})")
 
 
 def _cmd_verify(args: argparse.Namespace) -> int:
@@ -277,6 +295,12 @@ def _cmd_verify(args: argparse.Namespace) -> int:
     fid = ", ".join(f"{k}: {v:.4f}" for k, v in r["reset_fidelity"].items())
     print(f"wrote {args.out}: {r['duration_ns']:.0f} ns, reset fidelity {fid}" + (f" [fast mode, {r['levels'][0]} x {r['levels'][1]} levels]" if args.fast else ""))
     print("\n".join(judgement_lines(r["judgement"])))
+    if r.get("readout"):
+        from ..verification.targets import budget_line
+
+        print(f"readout: {_readout_figures(r['readout'])}")
+        if r["readout"].get("error_budget"):
+            print(f"readout: {budget_line(r['readout']['error_budget'])}")
     if r["truncation_check"]["warning"]:
         print(f"demol: warning: {r['truncation_check']['warning']}", file=sys.stderr)
     return 0

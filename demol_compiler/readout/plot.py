@@ -32,7 +32,14 @@ def plot_readout(result, path) -> None:
     ax2.axvline(result.threshold, color="k", ls="--", lw=1, label="threshold")
     ax2.set_xlabel("S(t_end)")
     ax2.set_ylabel("shots")
-    ax2.set_title(f"SNR={result.snr:.2f}  F_r={100 * result.fidelity:.2f}%  F_a={100 * result.assignment_fidelity:.1f}%")
+    err = st.std_error
+    if err:  # each figure with its bootstrap standard error
+        from .analysis import format_with_error
+
+        ax2.set_title(f"SNR {format_with_error(result.snr, err['snr'])}  F_r {format_with_error(result.fidelity, err['fidelity'], '%')}"
+                      f"  F_a {format_with_error(result.assignment_fidelity, err['assignment_fidelity'], '%')}", fontsize=9)
+    else:
+        ax2.set_title(f"SNR={result.snr:.2f}  F_r={100 * result.fidelity:.2f}%  F_a={100 * result.assignment_fidelity:.1f}%")
     ax2.legend(loc="best")
     fig.tight_layout()
     fig.savefig(path, dpi=120)

@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .analysis import ReadoutStatistics, analyse
+from .analysis import BOOTSTRAP_RESAMPLES, ERROR_FIGURES, ReadoutStatistics, analyse, error_budget
 
 __all__ = ["ReadoutResult", "run_readout"]
 
@@ -20,14 +20,18 @@ class ReadoutResult:
     """Outcome of `run_readout`. Scalars describe the end of the window; `stats` holds
     the integrated signals S_g, S_e (shots_per_state, bins) and the weights; `times` the
     record-bin end times (ns, schedule time); mean_signal_* the trajectory mean of the
-    noise-free record sqrt(eta kappa_r) <a_r> per bin (heterodyne, complex; I + iQ)."""
+    noise-free record sqrt(eta kappa_r) <a_r> per bin (heterodyne, complex; I + iQ).
+    std_error: the bootstrap standard error of each figure (analysis.bootstrap);
+    error_budget: 1 - F_a split by what the misassigned shots' trajectories did
+    (analysis.error_budget); final_populations_*: (shots_per_state, N_q) bare transmon-level
+    populations of each shot's final state; jumps_*: its number of quantum jumps."""
 
     shots: int
     shots_per_state: int
     eta: float
     seed: int
     scheme: str
-    levels: tuple[int, int]
+    levels: tuple[int, ...]  # (N_q, N_r), or (N_q, N_r, N_f) with a Purcell filter
     wall_time: float
     t_integration: float
     stage: str
@@ -41,6 +45,16 @@ class ReadoutResult:
     stats: ReadoutStatistics = field(repr=False)
     mean_signal_g: np.ndarray = field(repr=False)
     mean_signal_e: np.ndarray = field(repr=False)
+    error_budget: dict | None = field(default=None, repr=False)
+    final_populations_g: np.ndarray | None = field(default=None, repr=False)
+    final_populations_e: np.ndarray | None = field(default=None, repr=False)
+    jumps_g: np.ndarray | None = field(default=None, repr=False)
+    jumps_e: np.ndarray | None = field(default=None, repr=False)
+
+    @property
+    def std_error(self) -> dict | None:
+        """{figure: standard error} for ERROR_FIGURES (bootstrap over shots), None without it."""
+        return self.stats.std_error
 
     def __getattr__(self, name: str):
         """The scalar figures (snr, fidelity, assignment_fidelity, threshold, p_e_given_g,
@@ -63,7 +77,7 @@ class ReadoutResult:
             "eta": float(self.eta),
             "seed": int(self.seed),
             "scheme": self.scheme,
-            "levels": [int(self.levels[0]), int(self.levels[1])],
+            "levels": [int(x) for x in self.levels],  # every mode, the filter too
             "wall_time": float(self.wall_time),
             "t_integration": float(self.t_integration),
             "stage": self.stage,
@@ -73,13 +87,43 @@ class ReadoutResult:
             "weights": self.weights,
             "initial": self.initial,
             "mean_jumps": float(self.mean_jumps),
+            "std_error": None if self.std_error is None else {k: float(self.std_error[k]) for k in ERROR_FIGURES},
+            "bootstrap": self.stats.bootstrap,
+            "error_budget": self.error_budget,
             "fidelity_definition": "F_r = 1 - erfc(SNR/2) (paper Eq. A6)",
             "assignment_fidelity_definition": "1 - P(e|g) - P(g|e) at the optimal threshold",
+            "std_error_definition": STD_ERROR_DEFINITION,
+            "error_budget_definition": ERROR_BUDGET_DEFINITION,
             "snr_trace": [float(x) for x in self.stats.snr_trace],
             "times": [float(x) for x in self.times],
             "mean_signal_g": [[float(z.real), float(z.imag)] for z in self.mean_signal_g],
             "mean_signal_e": [[float(z.real), float(z.imag)] for z in self.mean_signal_e],
         }
+
+
+#: How `std_error` and `error_budget` are defined (also in the verify report's definitions).
+STD_ERROR_DEFINITION = ("standard deviation (ddof 1) of each figure over bootstrap resamples of the shots (with "
+                        "replacement within each prepared state and cross-fitting half; fixed seed), each resample "
+                        "re-estimating weights, SNR and the best threshold: the figure's sampling error (1 sigma)")
+ERROR_BUDGET_DEFINITION = ("1 - F_a = P(e|g) + P(g|e) split over the misassigned shots by where each one's transmon "
+                           "ends the window (the bare-level populations of its trajectory's final state) against "
+                           "the expected level (g from g; e from e, or f when the window shelves e in f): each "
+                           "counts for overlap with its probability of ending where expected (noise overlap of the "
+                           "integrated-signal distributions, what F_r sees), for decay with that of ending lower "
+                           "(e->g, f->e, f->g) and for transitions with that of ending higher (g->e/f, e->f "
+                           "without shelving, leakage); error = the class's part of P(e|g) + P(g|e), share = "
+                           "error / (1 - F_a), the shares sum to 1; from_g / from_e = the class's expected number "
+                           "of misassigned shots from each state. A shot that changes and returns within the "
+                           "window counts as overlap; with shelving, an e left unshelved counts as decay")
+
+
+def _expected_levels(schedule, stage: str) -> tuple[int, int]:
+    """The transmon levels shots from g and from e should end the `stage` window in: (0, 2) when
+    the block shelves e in f (a `shelve_ef` pulse), else (0, 1)."""
+    for block in schedule.timed.blocks:
+        if block.name == stage:
+            return 0, 2 if any(getattr(p, "label", None) == "shelve_ef" for p in block.pulses) else 1
+    return 0, 1
 
 
 def _stage_window(schedule, stage: str) -> tuple[float, float]:
@@ -112,6 +156,7 @@ def run_readout(
     record_dt: float = 1.0,
     workers: int = 1,
     bar_position: int | None = None,
+    resamples: int = BOOTSTRAP_RESAMPLES,
 ) -> ReadoutResult:
     """Simulate `shots` single-shot records of the `stage` block window of a
     SampledSchedule (shots // 2 from |g,0> and shots // 2 from |e,0>; the paper's 600 =
@@ -119,7 +164,9 @@ def run_readout(
     schedule's rule), and analyse them (see `analysis`). `levels` = (N_q, N_r) defaults to
     the spec's (5 x 25). Trajectory i of state s uses the PRNG stream (seed, s, i), so
     results depend on the seed only, not on batch_size or workers. bar_position: the tqdm row
-    of the progress bar when other bars run at the same time (`demol verify`)."""
+    of the progress bar when other bars run at the same time (`demol verify`). resamples: bootstrap
+    resamples of the standard errors (0: none); the error budget splits each misassigned shot by the
+    transmon-level populations it ends in (analysis.error_budget)."""
     from ..jax64 import jax
     from tqdm.auto import tqdm
 
@@ -151,6 +198,8 @@ def run_readout(
     batches = [jobs[k : k + batch_size] for k in range(0, len(jobs), batch_size)]
     out = {s: {"rec": np.zeros((per_state, grid.n_bins), complex), "sig": np.zeros((per_state, grid.n_bins), complex)} for s in ("g", "e")}
     jumps = []
+    final_pop = {s: np.zeros((per_state, model.n_q)) for s in ("g", "e")}
+    jumps_of = {s: np.zeros(per_state, dtype=np.int64) for s in ("g", "e")}
 
     def run_batch(batch):
         pad = batch + [batch[-1]] * (batch_size - len(batch))
@@ -163,6 +212,9 @@ def run_readout(
         for j, (s, i) in enumerate(batch):
             out[s]["rec"][i] = res.records[j]
             out[s]["sig"][i] = res.signal[j]
+            p = np.abs(res.psi_final[j]) ** 2  # (N_q, other modes...): transmon first
+            final_pop[s][i] = p.reshape(p.shape[0], -1).sum(1)
+            jumps_of[s][i] = int(res.jumps[j])
         jumps.extend(res.jumps[: len(batch)].tolist())
 
     bar = tqdm(total=len(batches), desc=f"readout {stage} eta={eta}", unit="batch", disable=not progress,
@@ -179,7 +231,11 @@ def run_readout(
             store(*run_batch(batch))
             bar.update(1)
     bar.close()
-    stats = analyse(out["g"]["rec"], out["e"]["rec"], out["g"]["sig"], out["e"]["sig"], weights=weights)
+    stats = analyse(out["g"]["rec"], out["e"]["rec"], out["g"]["sig"], out["e"]["sig"], weights=weights,
+                    resamples=resamples)
+    expected = _expected_levels(schedule, stage)
+    budget = error_budget(stats.s_g[:, -1], stats.s_e[:, -1], stats.threshold, final_pop["g"], final_pop["e"],
+                          expected_g=expected[0], expected_e=expected[1], jumps_g=jumps_of["g"], jumps_e=jumps_of["e"])
     tau = grid.record_dt
     return ReadoutResult(
         shots=2 * per_state,
@@ -187,7 +243,7 @@ def run_readout(
         eta=float(eta),
         seed=int(seed),
         scheme=scheme,
-        levels=model.levels,
+        levels=model.mode_levels,
         wall_time=time.perf_counter() - wall0,
         t_integration=grid.duration,
         stage=stage,
@@ -201,4 +257,9 @@ def run_readout(
         stats=stats,
         mean_signal_g=out["g"]["sig"].mean(0) / tau,
         mean_signal_e=out["e"]["sig"].mean(0) / tau,
+        error_budget=budget,
+        final_populations_g=final_pop["g"],
+        final_populations_e=final_pop["e"],
+        jumps_g=jumps_of["g"],
+        jumps_e=jumps_of["e"],
     )

@@ -58,28 +58,69 @@ def _rows(node, prefix=""):
 
 
 _MARK_STYLE = {True: ("PASS", "#1a7f37", "#dafbe1"), False: ("FAIL", "#cf222e", "#ffebe9"), None: ("-", "#57606a", "#ffffff")}
+#: A mark the shots do not resolve (the bar within one standard error of the figure): amber.
+_UNCERTAIN_STYLE = ("#9a6700", "#fff8c5")
 
 
 def _judgement_table(rows: list[dict]) -> str:
     """The figures that matter, readout first, each with the paper's number and our goal and a
     coloured PASS / FAIL mark."""
-    from .targets import format_value
+    from .targets import UNCERTAIN_NOTE, format_value, mark
 
-    def cell(ok):
-        text, fg, bg = _MARK_STYLE[ok]
-        return f'<td style="color:{fg};background:{bg};font-weight:bold">{text}</td>'
+    def cell(ok, uncertain=None):
+        _, fg, bg = _MARK_STYLE[ok]
+        if uncertain and ok is not None:
+            fg, bg = _UNCERTAIN_STYLE
+        return f'<td style="color:{fg};background:{bg};font-weight:bold">{mark(ok, uncertain)}</td>'
 
     body = "\n".join(
-        f"<tr><td>{html.escape(r['label'])}</td><td><b>{html.escape(format_value(r['value'], r['unit']))}</b></td>"
-        f"<td>{html.escape(format_value(r['paper'], r['unit']))}</td>{cell(r['meets_paper'])}"
-        f"<td>{html.escape(format_value(r['goal'], r['unit']))}</td>{cell(r['meets_goal'])}</tr>"
+        f"<tr><td>{html.escape(r['label'])}</td><td><b>{html.escape(format_value(r['value'], r['unit'], r.get('error')))}</b></td>"
+        f"<td>{html.escape(format_value(r['paper'], r['unit']))}</td>{cell(r['meets_paper'], r.get('within_error_of_paper'))}"
+        f"<td>{html.escape(format_value(r['goal'], r['unit']))}</td>{cell(r['meets_goal'], r.get('within_error_of_goal'))}</tr>"
         for r in rows)
+    note = ""
+    if any(r.get("within_error_of_paper") or r.get("within_error_of_goal") for r in rows):
+        note = f"<p>{html.escape(UNCERTAIN_NOTE)}.</p>"
     verdict_ok = all(r["meets_paper"] is not False for r in rows)
     verdict = ("every figure reaches the paper's number" if verdict_ok else
                "FAILS the paper's number on: " + ", ".join(r["label"] for r in rows if r["meets_paper"] is False))
     return (f'<p class="verdict" style="font-size:1.2em"><b>Verdict:</b> {html.escape(verdict)}.</p>'
             "<table><tr><th>figure</th><th>measured</th><th>paper</th><th></th><th>our goal</th><th></th></tr>"
-            f"{body}</table>")
+            f"{body}</table>{note}")
+
+
+def _readout_section(readout: dict | None) -> str:
+    """The SME readout figures with their standard errors, and the error budget of 1 - F_a."""
+    if not readout:
+        return ""
+    from .targets import budget_line, format_with_error
+
+    err = readout.get("std_error") or {}
+    names = (("snr", "SNR", ""), ("fidelity", "F_r", "%"), ("assignment_fidelity", "F_a", "%"),
+             ("p_e_given_g", "P(e|g)", "%"), ("p_g_given_e", "P(g|e)", "%"))
+    figures = ", ".join(f"{label} {format_with_error(readout[k], err.get(k), unit)}" for k, label, unit in names
+                        if k in readout)
+    boot = readout.get("bootstrap") or {}
+    text = (f"<h2>Readout (SME, {readout.get('shots')} shots, eta = {readout.get('eta')})</h2><p>{html.escape(figures)}"
+            + (f" (± one standard error, bootstrap over shots: {boot.get('resamples')} resamples, seed "
+               f"{boot.get('seed')})" if boot else "") + ".</p>")
+    budget = readout.get("error_budget")
+    if budget:
+        labels = {"overlap": "Gaussian overlap (qubit ends where expected)", "decay": "decay during the window",
+                  "transitions": "measurement-induced transitions"}
+
+        def row(name, c):
+            share = "-" if c["share"] is None else f"{100 * c['share']:.1f} %"
+            return (f"<tr><td>{html.escape(labels[name])}</td><td>{100 * c['error']:.2f} %</td><td>{share}</td>"
+                    f"<td>{c['from_g']:.1f}</td><td>{c['from_e']:.1f}</td></tr>")
+
+        rows = "".join(row(k, c) for k, c in budget["classes"].items() if k in labels)
+        text += (f"<p>Error budget: {html.escape(budget_line(budget))}.</p>"
+                 "<table><tr><th>cause</th><th>part of 1 - F_a</th><th>share</th><th>misassigned shots from g</th>"
+                 f"<th>from e</th></tr>{rows}</table><p>Each misassigned shot counts for a cause with the "
+                 "probability that its trajectory ends the window in that way (final transmon populations; "
+                 "definitions: readout.error_budget).</p>")
+    return text
 
 
 def write_html(report: dict, figures: dict[str, Path], path: Path) -> Path:
@@ -103,6 +144,7 @@ def write_html(report: dict, figures: dict[str, Path], path: Path) -> Path:
 td,th{{border:1px solid #ccc;padding:2px 8px;font-family:monospace}}img{{max-width:100%}}</style></head>
 <body><h1>Verification report</h1><p>Mode: {html.escape(str(report.get('mode')))}. Model: {html.escape(str(report.get('model')))}.</p>
 {judged}
+{_readout_section(report.get("readout"))}
 <h2>All numbers</h2>
 <table>{rows}</table><ul>{defs}</ul>
 {''.join(imgs)}

@@ -317,7 +317,7 @@ def stage_truncation_check(schedule: SampledSchedule, levels: tuple[int, int] | 
 
 
 _READOUT_KEYS = ("snr", "fidelity", "assignment_fidelity", "p_e_given_g", "p_g_given_e", "shots", "eta", "seed",
-                 "scheme", "threshold", "wall_time")
+                 "scheme", "threshold", "wall_time", "std_error", "bootstrap", "error_budget")
 
 
 def _readout_entry(result) -> dict:
@@ -332,6 +332,7 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
     `extra_etas`: further measurement efficiencies for the SME readout (each one more run
     of `shots` trajectories, same seed), reported under readout.other_eta."""
     from ..readout import run_readout
+    from ..readout.run import ERROR_BUDGET_DEFINITION, STD_ERROR_DEFINITION
     from ..readout.sse import unsupported_model
     from ..simulation import build_model
 
@@ -422,6 +423,8 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
             "final_pointer_amplitude": "|alpha_s(T)| at the end of readout_reset (0: the pointer state is back at the origin)",
             "readout_reset.transitions": "transmon populations at the end of readout_reset: g_to_e = P_e from |g,0>, e_to_g = P_g and e_to_f = P_f from |e,0> (with ef shelving, e_to_f is the intended transfer)",
             "readout.fidelity": "F_r = 1 - erfc(SNR/2) (paper Eq. A6); assignment_fidelity = 1 - P(e|g) - P(g|e) from the histograms at the best threshold",
+            "readout.std_error": STD_ERROR_DEFINITION,
+            "readout.error_budget": ERROR_BUDGET_DEFINITION,
             "leakage_removal.fidelity": "P_g + P_e after leakage_removal from coherent |f>(sqrt .80|0>+sqrt .15|1>+sqrt .05|2>)",
             "qubit_reset": "P_g after qubit_reset from |g,0> and |e,0>",
             "integration_error": "largest per-run error estimate of the integrator (see docs/simulator.md)",
@@ -437,6 +440,10 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
     report["judgement"] = judge(report)
     report["definitions"]["judgement"] = ("each figure beside the paper's number and our goal (verification/targets.py "
                                           "cites them); meets_* is true where the figure reaches it")
+    report["definitions"]["judgement.error"] = ("a judged figure's standard error where it has one (readout.std_error; "
+                                                "None otherwise); within_error_of_paper / within_error_of_goal is true "
+                                                "where that bar lies within one standard error of the figure: the shots "
+                                                "do not resolve the mark, shown PASS? / FAIL?")
     run = VerifyRun(report=report, full=full, stage1=stage1, readout=readout)
     if plots_dir is not None:
         from .figures import write_figures

@@ -113,3 +113,135 @@ def test_best_threshold_and_fidelity_definitions():
     assert st.s_g.shape == (40, 5) and st.weights.shape == (2, 5)
     with pytest.raises(ValueError):
         analyse(rec_g, rec_e, weights="signal")
+
+
+def _gaussian_records(seed: int, n: int = 300, n_bins: int = 50):
+    """Records of two states whose noise-free parts are known exactly: the weights are the same
+    for every resample, and S(T) is Gaussian with SNR about 1.76."""
+    rng = np.random.default_rng(seed)
+    mean = np.linspace(0.0, 1.0, n_bins) * 0.25 + 0.1j
+
+    def noise():
+        return (rng.standard_normal((n, n_bins)) + 1j * rng.standard_normal((n, n_bins))) / np.sqrt(2.0)
+
+    sig_g, sig_e = np.broadcast_to(-0.5 * mean, (n, n_bins)), np.broadcast_to(0.5 * mean, (n, n_bins))
+    return sig_g + noise(), sig_e + noise(), sig_g, sig_e
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_bootstrap_error_matches_the_analytic_error_of_a_gaussian_snr(seed):
+    rec_g, rec_e, sig_g, sig_e = _gaussian_records(seed)
+    n = rec_g.shape[0]
+    st = analyse(rec_g, rec_e, sig_g, sig_e, weights="signal", resamples=500)
+    analytic = snr_error(st.snr, n)  # delta method on |<S_e> - <S_g>| / mean sd
+    assert st.std_error["snr"] == pytest.approx(analytic, rel=0.15)
+    # F_r = 1 - erfc(SNR/2): its error follows by the chain rule
+    dfr = np.exp(-st.snr**2 / 4.0) / np.sqrt(np.pi)
+    assert st.std_error["fidelity"] == pytest.approx(dfr * analytic, rel=0.15)
+    # F_a of n = 300 per state: a binomial-sized error (the threshold moves, so somewhat more)
+    fa_binomial = np.sqrt(2.0 * 0.2 * 0.8 / n)
+    assert 0.7 * fa_binomial < st.std_error["assignment_fidelity"] < 2.0 * fa_binomial
+    assert set(st.std_error) == {"snr", "fidelity", "assignment_fidelity", "p_e_given_g", "p_g_given_e"}
+    assert st.bootstrap == {"resamples": 500, "seed": 24}
+
+
+def test_bootstrap_is_deterministic_and_leaves_the_figures_alone():
+    rec_g, rec_e, sig_g, sig_e = _gaussian_records(5, n=60, n_bins=12)
+    plain = analyse(rec_g, rec_e, sig_g, sig_e)
+    a = analyse(rec_g, rec_e, sig_g, sig_e, resamples=200)
+    b = analyse(rec_g, rec_e, sig_g, sig_e, resamples=200)
+    other = analyse(rec_g, rec_e, sig_g, sig_e, resamples=200, bootstrap_seed=7)
+    assert plain.std_error is None and plain.bootstrap is None
+    assert a.std_error == b.std_error and a.std_error != other.std_error
+    for key in ("snr", "fidelity", "assignment_fidelity", "threshold", "p_e_given_g", "p_g_given_e"):
+        assert getattr(a, key) == getattr(plain, key)  # bit for bit
+    np.testing.assert_array_equal(a.s_g, plain.s_g)
+    # experiment-style weights (re-estimated from the resampled noisy records) add their own spread
+    rec = analyse(rec_g, rec_e, weights="records", resamples=200)
+    assert rec.std_error["snr"] > 0 and np.isfinite(rec.std_error["snr"])
+
+
+def test_bootstrap_resamples_each_half_and_reestimates_the_weights():
+    """A bootstrap of the analysis itself: resample 0 drawn by hand (same PRNG calls) and put
+    through `analyse` gives the vectorised resample's figures."""
+    from demol_compiler.readout.analysis import bootstrap
+
+    rec_g, rec_e, sig_g, sig_e = _gaussian_records(3, n=20, n_bins=6)
+    sig_g = sig_g + 0.05 * np.random.default_rng(9).standard_normal(sig_g.shape)  # weights vary per resample
+    draws = bootstrap(rec_g, rec_e, sig_g, sig_e, resamples=4, seed=11)
+    rng = np.random.default_rng(11)
+    idx = {}
+    for s, n in (("g", 20), ("e", 20)):
+        fold = np.arange(n) % 2
+        ix = np.empty((4, n), dtype=np.int64)
+        for f in (0, 1):
+            members = np.flatnonzero(fold == f)
+            ix[:, members] = members[rng.integers(0, members.size, (4, members.size))]
+        idx[s] = ix
+    for b in range(4):
+        ig, ie = idx["g"][b], idx["e"][b]
+        # same halves: shot j of the resample keeps the half of position j
+        st = analyse(rec_g[ig], rec_e[ie], sig_g[ig], sig_e[ie])
+        assert draws["snr"][b] == pytest.approx(st.snr, rel=1e-10)
+        assert draws["assignment_fidelity"][b] == pytest.approx(st.assignment_fidelity, abs=1e-12)
+        assert draws["p_e_given_g"][b] == pytest.approx(st.p_e_given_g, abs=1e-12)
+
+
+def test_best_thresholds_equal_best_threshold_row_by_row_with_ties():
+    from demol_compiler.readout.analysis import best_thresholds
+
+    rng = np.random.default_rng(4)
+    for _ in range(100):
+        n = int(rng.integers(3, 25))
+        g = np.round(rng.normal(0.0, 1.0, n), 1)  # rounding makes ties within and across states
+        e = np.round(rng.normal(rng.normal(), 1.0, n + int(rng.integers(0, 3))), 1)
+        rows = best_thresholds(g[None], e[None])
+        np.testing.assert_allclose([x[0] for x in rows], best_threshold(g, e), rtol=0, atol=1e-12)
+
+
+def test_error_budget_attributes_planted_cases_and_sums_to_one():
+    from demol_compiler.readout.analysis import error_budget
+
+    # g: 100 read right; 5 read as e after g -> e, 3 read as e though still in g (noise)
+    # e (shelved, should end in f = 2): 100 read right; misread as g: 6 decayed to g, 4 back in e,
+    # 2 leaked to level 3, 3 still in f (noise); one e shot decayed but still read right
+    s_g = np.concatenate([np.full(100, -1.0), np.full(5, 0.8), np.full(3, 0.4)])
+    lv_g = np.concatenate([np.zeros(100, int), np.ones(5, int), np.zeros(3, int)])
+    s_e = np.concatenate([np.full(100, 1.0), np.full(6, -0.9), np.full(4, -0.5), np.full(2, -0.3), np.full(3, -0.2),
+                          [1.1]])
+    lv_e = np.concatenate([np.full(100, 2), np.zeros(6, int), np.ones(4, int), np.full(2, 3), np.full(3, 2), [0]])
+    jumps_g = np.concatenate([np.zeros(100, int), np.ones(5, int), np.zeros(3, int)])
+    jumps_e = np.zeros(s_e.size, int)
+    b = error_budget(s_g, s_e, 0.0, lv_g, lv_e, expected_g=0, expected_e=2, jumps_g=jumps_g, jumps_e=jumps_e)
+    ng, ne = s_g.size, s_e.size
+    c = b["classes"]
+    assert (c["overlap"]["from_g"], c["overlap"]["from_e"]) == (3, 3)
+    assert (c["decay"]["from_g"], c["decay"]["from_e"]) == (0, 10)
+    assert (c["transitions"]["from_g"], c["transitions"]["from_e"]) == (5, 2)
+    assert c["decay"]["error"] == pytest.approx(10 / ne)
+    assert c["transitions"]["error"] == pytest.approx(5 / ng + 2 / ne)
+    assert b["error"] == pytest.approx(8 / ng + 15 / ne)
+    assert sum(v["share"] for v in c.values()) == pytest.approx(1.0, abs=1e-12)
+    assert sum(v["error"] for v in c.values()) == pytest.approx(b["error"], abs=1e-12)
+    assert b["misassigned"] == {"g": 8, "e": 15} and b["misassigned_with_jump"] == 5
+    # the error is the assignment error of best_threshold at its own threshold
+    thr, fa, peg, pge = best_threshold(s_g, s_e)
+    assert error_budget(s_g, s_e, thr, lv_g, lv_e, expected_e=2)["error"] == pytest.approx(1.0 - fa)
+    # without shelving e should stay in e: f is then a transition and e an overlap
+    b1 = error_budget(s_g, s_e, 0.0, lv_g, lv_e, expected_e=1)
+    assert b1["classes"]["decay"]["from_e"] == 6 and b1["classes"]["overlap"]["from_e"] == 4
+    assert b1["classes"]["transitions"]["from_e"] == 5 and b1["misassigned_with_jump"] is None
+    # orientation: e below g reads the same
+    flipped = error_budget(-s_g, -s_e, 0.0, lv_g, lv_e, expected_e=2)
+    assert flipped["classes"] == b["classes"]
+    # populations (the trajectories' final states) split a shot by its probabilities
+    pops_e = np.array([[0.0, 0.0, 1.0], [0.3, 0.1, 0.6], [0.0, 0.5, 0.5]])
+    soft = error_budget(np.array([-1.0, -1.0]), np.array([1.0, -0.5, -0.4]), 0.0, np.array([[1.0, 0.0, 0.0]] * 2),
+                        pops_e, expected_e=2)
+    sc = soft["classes"]
+    assert sc["decay"]["from_e"] == pytest.approx(0.4 + 0.5) and sc["overlap"]["from_e"] == pytest.approx(1.1)
+    assert sc["transitions"]["from_e"] == 0.0 and soft["error"] == pytest.approx(2 / 3)
+    assert sc["decay"]["share"] == pytest.approx(0.45) and sc["overlap"]["share"] == pytest.approx(0.55)
+    # nothing misassigned: no shares
+    clean = error_budget(np.full(4, -1.0), np.full(4, 1.0), 0.0, np.zeros(4, int), np.full(4, 2), expected_e=2)
+    assert clean["error"] == 0.0 and all(v["share"] is None for v in clean["classes"].values())

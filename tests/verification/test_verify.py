@@ -58,6 +58,34 @@ def test_report_has_every_key(verified):
         assert st["root_fidelity_to_s0"][s] <= st["resonator_reset_fidelity"][s] + 1e-12
 
 
+def test_readout_report_carries_standard_errors_and_the_error_budget(verified):
+    d, _, r = verified
+    ro = r["readout"]
+    figures = ("snr", "fidelity", "assignment_fidelity", "p_e_given_g", "p_g_given_e")
+    assert set(ro["std_error"]) == set(figures) and all(ro["std_error"][k] > 0 for k in figures)
+    assert ro["bootstrap"] == {"resamples": 500, "seed": 24}
+    b = ro["error_budget"]
+    assert b["error"] == pytest.approx(1.0 - ro["assignment_fidelity"], abs=1e-12)
+    assert b["error"] == pytest.approx(ro["p_e_given_g"] + ro["p_g_given_e"], abs=1e-12)
+    assert set(b["classes"]) == {"overlap", "decay", "transitions"}
+    if b["error"] > 0:
+        assert sum(c["share"] for c in b["classes"].values()) == pytest.approx(1.0, abs=1e-12)
+    assert sum(c["from_g"] for c in b["classes"].values()) == pytest.approx(b["misassigned"]["g"])
+    assert sum(c["from_e"] for c in b["classes"].values()) == pytest.approx(b["misassigned"]["e"])
+    assert b["expected_level"] == {"g": 0, "e": 2}  # this Stage I shelves e in f
+    (other,) = ro["other_eta"]
+    assert set(other["std_error"]) == set(figures) and "error_budget" in other
+    for key in ("readout.std_error", "readout.error_budget", "judgement.error"):
+        assert key in r["definitions"]
+    # the judged readout rows carry their error; the others none
+    by = {row["figure"]: row for row in r["judgement"]}
+    assert by["readout.snr"]["error"] == ro["std_error"]["snr"]
+    assert by["readout.assignment_fidelity"]["error"] == ro["std_error"]["assignment_fidelity"]
+    assert by["reset_fidelity.g"]["error"] is None and by["reset_fidelity.g"]["within_error_of_paper"] is None
+    page = (d / "plots" / "report.html").read_text()
+    assert "Error budget" in page and "±" in page and "readout.error_budget.classes.decay.share" in page
+
+
 def test_every_figure_and_the_html_page(verified):
     d, _, _ = verified
     names = ("envelopes", "spectrum", "iq_trajectories", "populations", "photon_distributions", "readout")
@@ -78,7 +106,7 @@ def test_numbers_equal_simulate_and_readout(verified):
     out = d / "ro.json"
     assert main(["readout", str(path), "--shots", SHOTS, "--seed", "3", "--levels", LEVELS, "--quiet", "--out", str(out)]) == 0
     ro = json.loads(out.read_text())
-    for key in ("snr", "fidelity", "assignment_fidelity"):
+    for key in ("snr", "fidelity", "assignment_fidelity", "std_error", "error_budget"):
         assert r["readout"][key] == ro[key]
 
 
