@@ -42,6 +42,36 @@ Lie splitting of 1 and 2 leaves a local error [A, M] O(h^{3/2}) of zero mean, so
 diffusive part keeps strong order 1 (tested in tests/readout/test_readout_sse.py); the record
 drift <a_r> h is the trapezoid of its values at the start of the step and after step 1
 (the same increment enters the kick).
+
+Filter and low-frequency models (`LindbladModel.two_mode` false; jax path only, `_init_modes`).
+The state is (N_q, N_r, N_f) (N_f = 1: no filter axis), and
+    H_I(t) = g X_q X_r + J X_r X_f + Omega_q X_q + Omega_ro X_ro,  X_f(t) = a_f e^{-i w_f t} + h.c.,
+X_ro = X_f when the readout line targets the filter (readout_mode 'filter'), else X_r.
+  * Monitored channel: with a filter, the line sees the filter's output, so the record is
+    sqrt(eta kappa_f) <a_f> dt + dZ, demodulated at the bare filter frequency w_f; the frame
+    argument above holds unchanged with a_f for a_r and w_f for w_r (the interaction-picture
+    phase e^{-i w_f t} of a_f goes into the isotropic noise, resp. the local oscillator). The
+    filter decay kappa_f (1 + n_th,f) D[a_f] splits into the monitored eta kappa_f D[a_f] and the
+    unmonitored remainder, both diffusive on a_f as above (still commutative noise: one
+    operator). Without a filter the resonator is monitored as in the two-mode model.
+  * Jumps: the transmon's channels; the resonator's own decay kappa_r (1 + n_th,r) D[a_r]
+    (its internal loss with a filter; 0 on paper_purcell) and thermal kappa_r n_th,r D[a_r^dag];
+    the filter's thermal kappa_f n_th,f D[a_f^dag]; white dephasing (gamma/2) D[n] as before.
+    a_r, a_f, their adjoints and n carry only a global frame phase; a_q carries e^{-i w_n t}.
+  * Low-frequency dephasing D[L], L = sqrt(gamma/2) sum_k l_k |k><k| ⊗ I_f (`dressed_number`:
+    |k> the eigenvectors V of the transmon-resonator drift, real). It is unravelled as a random
+    unitary phase kick per step, psi_lab -> V e^{-i sqrt(gamma/2) l dW} V^T psi_lab (dW real,
+    E dW^2 = h, independent per noisy mode), applied after the record kick. For a diagonal L
+    this is exact in mean: E[e^{-i c (l_a - l_b) dW}] = e^{-c^2 (l_a - l_b)^2 h / 2}, the D[L]
+    decay of <a|rho|b> over h (dressed populations never change), so averaged over
+    trajectories it adds D[L] rho, with Lie-splitting error O(h) against the rest of the step
+    (L commutes with the a_f kick, and in the lab frame with the pair's drift; not with J X_r X_f,
+    the drives, the other dissipators, nor without a filter with the a_r kick: weak order 1). In the interaction picture the kick is
+    P V e^{-i theta} V^T P^*, P = e^{i H0 t} restricted to the pair (the filter's own phase
+    cancels), at the step's end: this carries the phases e^{i (E_a - E_b) t} of L_I(t). It is
+    unitary, so it neither changes the norm nor the record, and it costs two real
+    (N_q N_r)^2 matrix products per step (the rest of the step is local shifts). Every kick
+    takes one extra standard normal per step and noisy mode (the last columns of `normals`).
 """
 
 from __future__ import annotations
@@ -50,22 +80,31 @@ import numpy as np
 
 from ..jax64 import jax, jnp
 from ..simulation.drives import drive_values
-from ..physics.operators import LindbladModel
+from ..physics.operators import LindbladModel, lab_hamiltonian_parts, lab_operators
 
 from .sse_ops import axpy, lower_op, raise_op, scaled, x_act
 from .sse_problem import THRESHOLD_STREAM, Measurement, TimeGrid, Trajectories
 
-__all__ = ["SSEIntegrator", "unsupported_model"]
+__all__ = ["SSEIntegrator", "unsupported_model", "dressed_pair_basis"]
 
 
 def unsupported_model(model: LindbladModel) -> str | None:
-    """None when the SME solves `model`, else why not: it solves the two-mode model with white
-    noise (a filter's output, sqrt(eta kappa_f) a_f, is not monitored yet)."""
-    if model.two_mode:
-        return None
-    return (f"the SME readout checker solves the two-mode model with white noise; {model.name or 'this model'} "
-            "has a Purcell filter or low-frequency dephasing, whose readout (monitoring the filter's output) "
-            "is not supported yet")
+    """None when the SME solves `model`, else why not. It solves every model of
+    `physics.operators`: the two-mode one (both backends) and, on the jax path, a Purcell filter
+    (monitoring sqrt(eta kappa_f) a_f) and low-frequency dephasing. Kept for the callers that ask
+    before long runs (`demol verify`)."""
+    return None
+
+
+def dressed_pair_basis(model: LindbladModel, modes) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+    """(V, {mode: l}) for modes 'q' / 'r': the real orthogonal eigenvectors V (columns, lab frame,
+    basis q * N_r + r) of the transmon-resonator H_drift and the dressed numbers
+    l_k = <k|n_mode|k>, so that `physics.operators.dressed_number` = V diag(l) V^T (tensor I_f):
+    the same eigh of the same matrix (tests/readout/test_readout_sse_filter.py checks it)."""
+    pair = model.replace(n_f=1) if model.has_filter else model
+    _, vecs = np.linalg.eigh(lab_hamiltonian_parts(pair)[0])
+    ops = lab_operators(pair)
+    return vecs, {m: np.einsum("ak,ab,bk->k", vecs, ops[f"n_{m}"], vecs) for m in modes}
 
 
 class SSEIntegrator:
@@ -94,9 +133,6 @@ class SSEIntegrator:
         milstein: bool = True,
         backend: str = "auto",
     ):
-        reason = unsupported_model(model)
-        if reason:
-            raise ValueError(reason)
         self.model, self.grid, self.measurement = model, grid, measurement
         self.store_states = store_states
         nq, nr = model.n_q, model.n_r
@@ -104,6 +140,9 @@ class SSEIntegrator:
         t_half = grid.t0 + 0.5 * h * np.arange(2 * grid.n_steps + 1)
         self._om_q = jnp.asarray(drive_values(drive_q, t_half))
         self._om_r = jnp.asarray(drive_values(drive_r, t_half))
+        if not model.two_mode:  # a Purcell filter or low-frequency dephasing: `_init_modes`
+            self._init_modes(extra_diag, milstein, backend)
+            return
 
         # padded ladder coefficients: c[n] = <n|a|n+1> (c[N-1] = 0)
         sq = np.append(np.sqrt(np.arange(1, nq, dtype=np.float64)), 0.0)
@@ -269,7 +308,8 @@ class SSEIntegrator:
             om_r_np[idx].reshape(grid.n_bins, n_sub, 3),
         )
         self._coeffs = tuple(jnp.asarray(c) for c in coeffs)
-        self.backend = _choose_backend(backend, store_states or extra_diag is not None)
+        self.backend = _choose_backend(backend, "store states or take extra_diag" if store_states or extra_diag is not None
+                                       else None)
         if self.backend == "numba":
             from .sse_fused import KINDS
 
@@ -281,6 +321,264 @@ class SSEIntegrator:
                 chan_kind=np.array([KINDS[k] for _, k, _ in chans], dtype=np.int64),
                 g=float(g), h=float(h), n_sub=int(n_sub), s_mon=complex(s_mon), s_un=float(s_un), hetero=bool(hetero),
                 milstein=bool(milstein), ito=complex(ito), has_q=bool(has_q))
+
+        def shared_from(cf):
+            cqr, cqi, prr, pri, oq, orr = cf
+            cqs = tuple((cqr[i][:, None, None], cqi[i][:, None, None]) for i in range(3))
+            crs = tuple((sr_c[0] * prr[i], sr_c[0] * pri[i]) for i in range(3))
+            return (cqs, crs, oq, orr)
+
+        self._compile(batched_step, shared_from, n_norm, bool(chans), k_jump_j, 2)
+
+    def _init_modes(self, extra_diag, milstein: bool, backend: str):
+        """The step of a model with a Purcell filter or low-frequency dephasing (module
+        docstring, "Filter and low-frequency models"): states (N_q, N_r[, N_f], B), the monitored
+        mode the filter when there is one (else the resonator), low-frequency dephasing as a
+        random unitary phase kick in the dressed basis."""
+        model, grid, measurement = self.model, self.grid, self.measurement
+        dims = model.mode_levels
+        nd = len(dims)
+        filt = model.has_filter
+        on_filter = filt and model.readout_mode == "filter"
+        mon = 2 if filt else 1  # monitored mode: the filter's output, else the resonator's
+        h = grid.dt
+        nq, nr = model.n_q, model.n_r
+        g, jc = model.g, model.j
+
+        def along(axis, vec):
+            shape = [1] * nd
+            shape[axis] = dims[axis]
+            return np.reshape(vec, shape) * np.ones(dims)
+
+        level = [along(a, np.arange(dims[a], dtype=np.float64)) for a in range(nd)]
+        up = [np.where(level[a] < dims[a] - 1, level[a] + 1.0, 0.0) for a in range(nd)]
+
+        def ladder(axis):  # unphased (re, im) of c[n] = <n|a|n+1> (c[N-1] = 0), over (dims, B)
+            shape = [1] * (nd + 1)
+            shape[axis] = dims[axis]
+            c = np.append(np.sqrt(np.arange(1, dims[axis], dtype=np.float64)), 0.0)
+            return (jnp.asarray(c.reshape(shape)), jnp.zeros(shape))
+
+        c_r, c_m = ladder(1), ladder(mon)
+        c_f = ladder(2) if filt else None
+        sq = np.append(np.sqrt(np.arange(1, nq, dtype=np.float64)), 0.0)
+        w_tr = np.append(model.transmon_transitions(), 0.0)
+
+        # diffusive channels: the monitored mode's decay, all proportional to its a
+        eta = measurement.eta
+        kappa_m, nth_m = (model.kappa_f, model.nth_f) if filt else (model.kappa_r, model.nth_r)
+        kap_tot = kappa_m * (1.0 + nth_m)
+        kap_mon = eta * kappa_m
+        kap_un = max(kap_tot - kap_mon, 0.0)
+        hetero = measurement.scheme == "heterodyne"
+        s_mon = complex(np.sqrt(kap_mon) * (1.0 if hetero else np.exp(-1j * measurement.phase)))
+        s_un = float(np.sqrt(kap_un))
+        n_diff = (2 if hetero else 1) + (2 if kap_un > 0 else 0)
+        ito = 0.0 if hetero else s_mon**2 * h
+        sqh = float(np.sqrt(0.5 * h))
+
+        # jump channels: (rate, kind, L^dag L diagonal); with a filter the resonator's own
+        # (internal) loss is unmonitored and jumps, the filter's thermal partner too
+        table = [
+            (model.kappa_q * (1.0 + model.nth_q), "aq", level[0]),
+            (model.kappa_q * model.nth_q, "aqd", up[0]),
+            (0.5 * model.gamma_q if model.noise_q == "white" else 0.0, "nq", level[0] ** 2),
+            (model.kappa_r * (1.0 + model.nth_r) if filt else 0.0, "ar", level[1]),
+            (model.kappa_r * model.nth_r, "ard", up[1]),
+            (0.5 * model.gamma_r if model.noise_r == "white" else 0.0, "nr", level[1] ** 2),
+        ]
+        if filt:
+            table.append((model.kappa_f * model.nth_f, "afd", up[2]))
+        chans = [(float(r), k, d) for r, k, d in table if r > 0]
+        self.jump_channels = tuple(k for _, k, _ in chans)
+        k_jump = sum((r * d for r, _, d in chans), np.zeros(dims))
+        half_k = jnp.asarray(0.5 * (kap_tot * level[mon] + k_jump))[..., None]
+        k_jump_j = jnp.asarray(k_jump)[..., None]
+        chan_diag = [jnp.asarray(r * d)[..., None] for r, _, d in chans]
+        level_j = [jnp.asarray(x)[..., None] for x in level]
+
+        # low-frequency dephasing: a phase kick exp(-i sum_k c_k l_k dW_k) in the dressed basis
+        lf = [m for m in ("q", "r") if getattr(model, f"noise_{m}") == "low_frequency" and getattr(model, f"gamma_{m}") > 0]
+        self.dephasing_kicks = tuple(lf)
+        n_norm = n_diff + len(lf)
+        self.n_normals = n_norm
+        d_pair = nq * nr
+        if lf:
+            vecs, weights = dressed_pair_basis(model, lf)
+            lw = [jnp.asarray(np.sqrt(0.5 * getattr(model, f"gamma_{m}")) * weights[m])[:, None] for m in lf]
+            v_j, vt_j = jnp.asarray(vecs), jnp.asarray(np.ascontiguousarray(vecs.T))
+            sqrt_h = float(np.sqrt(h))
+        ediag = None if extra_diag is None else jnp.asarray(np.asarray(extra_diag, dtype=np.float64))[..., None]
+        om_q_np, om_r_np = np.asarray(self._om_q), np.asarray(self._om_r)
+        has_q = bool(np.any(om_q_np != 0.0)) or g != 0.0
+        axes = tuple(range(nd))
+
+        def bsum(x):
+            return jnp.sum(x, axis=axes)
+
+        def deriv(psi, cq, cr, cf, om_q, om_r):
+            # A psi = -i H_I psi - (K/2) psi,
+            # H_I = X_r (g X_q + J X_f + Omega_ro [on the resonator]) + Omega_q X_q + Omega_ro X_f [on the filter]
+            inner = None
+            if has_q:
+                u = x_act(psi, cq, 0)
+                inner = (g * u[0], g * u[1])
+            if filt:
+                w = x_act(psi, cf, 2)
+                inner = (jc * w[0], jc * w[1]) if inner is None else axpy(jc, w, inner)
+            if not on_filter:
+                drv = (om_r * psi[0], om_r * psi[1])
+                inner = drv if inner is None else (inner[0] + drv[0], inner[1] + drv[1])
+            hv = x_act(inner, cr, 1)
+            if has_q:
+                hv = (hv[0] + om_q * u[0], hv[1] + om_q * u[1])
+            if on_filter:
+                hv = (hv[0] + om_r * w[0], hv[1] + om_r * w[1])
+            if ediag is not None:
+                hv = (hv[0] + ediag * psi[0], hv[1] + ediag * psi[1])
+            return (hv[1] - half_k * psi[0], -hv[0] - half_k * psi[1])
+
+        def a_m(psi):
+            return lower_op(psi, c_m, mon)
+
+        def apply_jump(psi, kind, cq_end):
+            if kind == "aq":
+                return lower_op(psi, cq_end, 0)
+            if kind == "aqd":
+                return raise_op(psi, cq_end, 0)
+            if kind == "nq":
+                return (level_j[0] * psi[0], level_j[0] * psi[1])
+            if kind == "ar":
+                return lower_op(psi, c_r, 1)
+            if kind == "ard":
+                return raise_op(psi, c_r, 1)
+            if kind == "nr":
+                return (level_j[1] * psi[0], level_j[1] * psi[1])
+            return raise_op(psi, c_f, 2)  # afd
+
+        def jump_rate(psi):
+            return bsum((psi[0] ** 2 + psi[1] ** 2) * k_jump_j)
+
+        def lf_kick(psi, frame, dws):
+            # psi_I -> e^{i H0 t} V e^{-i theta} V^T e^{-i H0 t} psi_I at the step's end, theta =
+            # sum_k c_k l_k dW_k per dressed pair state (V real: the drift is real symmetric); the
+            # filter's own frame phase cancels (the kick is the identity on the filter)
+            shape = psi[0].shape
+            x = (frame[0] * psi[0] + frame[1] * psi[1], frame[0] * psi[1] - frame[1] * psi[0])  # conj(P) psi
+            y = tuple(jnp.reshape(vt_j @ jnp.reshape(c, (d_pair, -1)), (d_pair, -1, shape[-1])) for c in x)
+            theta = sum(c * dw[None, :] for c, dw in zip(lw, dws))[:, None, :]
+            cs, sn = jnp.cos(theta), jnp.sin(theta)
+            z = (y[0] * cs + y[1] * sn, y[1] * cs - y[0] * sn)
+            w = tuple(jnp.reshape(v_j @ jnp.reshape(c, (d_pair, -1)), shape) for c in z)
+            return (frame[0] * w[0] - frame[1] * w[1], frame[0] * w[1] + frame[1] * w[0])
+
+        def traj_step(carry, noise, shared):
+            psi, lam, thr, rate_prev, njump = carry
+            normals, unis = noise
+            cqs, crs, cfs, oq, orr, frame = shared
+            k1 = deriv(psi, cqs[0], crs[0], cfs[0], oq[0], orr[0])
+            k2 = deriv(axpy(0.5 * h, k1, psi), cqs[1], crs[1], cfs[1], oq[1], orr[1])
+            k3 = deriv(axpy(0.5 * h, k2, psi), cqs[1], crs[1], cfs[1], oq[1], orr[1])
+            k4 = deriv(axpy(h, k3, psi), cqs[2], crs[2], cfs[2], oq[2], orr[2])
+            psi_d = tuple(psi[i] + (h / 6.0) * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) for i in range(2))
+            apsi = a_m(psi_d)
+            a0 = a_m(psi)
+            nd_ = bsum(psi_d[0] ** 2 + psi_d[1] ** 2)
+            al = (
+                0.5 * (bsum(psi_d[0] * apsi[0] + psi_d[1] * apsi[1]) / nd_ + bsum(psi[0] * a0[0] + psi[1] * a0[1])),
+                0.5 * (bsum(psi_d[0] * apsi[1] - psi_d[1] * apsi[0]) / nd_ + bsum(psi[0] * a0[1] - psi[1] * a0[0])),
+            )
+            if hetero:
+                sig = (s_mon.real * al[0], s_mon.real * al[1])
+                dj1 = (sig[0] * h + sqh * normals[:, 0], sig[1] * h + sqh * normals[:, 1])
+                dv = (s_mon.real * dj1[0], -s_mon.real * dj1[1])  # s conj(dJ)
+                col = 2
+            else:
+                sig = (2.0 * (s_mon.real * al[0] - s_mon.imag * al[1]), jnp.zeros_like(al[0]))
+                dj1 = (sig[0] * h + np.sqrt(h) * normals[:, 0], jnp.zeros_like(al[0]))
+                dv = (s_mon.real * dj1[0], s_mon.imag * dj1[0])
+                col = 1
+            if kap_un > 0:
+                dz2 = (s_un * al[0] * h + sqh * normals[:, col], s_un * al[1] * h + sqh * normals[:, col + 1])
+                dv = (dv[0] + s_un * dz2[0], dv[1] - s_un * dz2[1])
+            m2 = (0.5 * (dv[0] ** 2 - dv[1] ** 2 - np.real(ito)), 0.5 * (2.0 * dv[0] * dv[1] - np.imag(ito)))
+            a1 = scaled(dv, apsi)
+            if milstein:
+                a2 = scaled(m2, a_m(apsi))
+                psi_k = (psi_d[0] + a1[0] + a2[0], psi_d[1] + a1[1] + a2[1])
+            else:
+                psi_k = (psi_d[0] + a1[0], psi_d[1] + a1[1])
+            if lf:  # unitary, and it commutes with the kick (a_f), resp. acts after it (a_r)
+                psi_k = lf_kick(psi_k, frame, [sqrt_h * normals[:, n_diff + k] for k in range(len(lf))])
+            inv = jax.lax.rsqrt(bsum(psi_k[0] ** 2 + psi_k[1] ** 2))
+            psi_k = (psi_k[0] * inv, psi_k[1] * inv)
+            if chans:
+                rate_new = jump_rate(psi_k)
+                lam = lam + 0.5 * h * (rate_prev + rate_new)
+                fire = lam >= thr
+                p = psi_k[0] ** 2 + psi_k[1] ** 2
+                wts = jnp.cumsum(jnp.stack([bsum(p * d) for d in chan_diag]), axis=0)
+                pick = jnp.minimum(jnp.sum(wts < unis[:, 0] * wts[-1], axis=0), len(chans) - 1)
+                jr, ji = jnp.zeros_like(p), jnp.zeros_like(p)
+                for k, (_, kind, _) in enumerate(chans):
+                    cand = apply_jump(psi_k, kind, cqs[2])
+                    sel = pick == k
+                    jr = jnp.where(sel, cand[0], jr)
+                    ji = jnp.where(sel, cand[1], ji)
+                jinv = jax.lax.rsqrt(bsum(jr**2 + ji**2))
+                psi_k = (jnp.where(fire, jr * jinv, psi_k[0]), jnp.where(fire, ji * jinv, psi_k[1]))
+                lam = jnp.where(fire, 0.0, lam)
+                thr = jnp.where(fire, -jnp.log1p(-unis[:, 1]), thr)
+                rate_prev = jnp.where(fire, jump_rate(psi_k), rate_new)
+                njump = njump + fire.astype(njump.dtype)
+            return (psi_k, lam, thr, rate_prev, njump), (dj1, (sig[0] * h, sig[1] * h))
+
+        # time-only coefficients per step (index 0: t_n, 1: t_n + h/2, 2: t_n + h), as numpy inputs
+        n_bins, n_sub = grid.n_bins, grid.n_sub
+        ts = grid.t0 + h * (np.arange(grid.n_steps)[:, None] + np.array([0.0, 0.5, 1.0])[None, :])
+        ph_q = np.exp(-1j * w_tr[None, None, :] * ts[:, :, None]) * sq[None, None, :]
+        ph_r = np.exp(-1j * model.omega_r * ts)
+        ph_f = np.exp(-1j * model.omega_f * ts)
+        idx = 2 * np.arange(grid.n_steps)[:, None] + np.arange(3)[None, :]
+        t_end = ts[:, 2]
+        e_q = np.exp(1j * model.transmon_energies()[None, :] * t_end[:, None])  # e^{i E_q(n) t}
+        e_r = np.exp(1j * model.omega_r * np.arange(nr, dtype=np.float64)[None, :] * t_end[:, None])
+        parts = [ph_q.real, ph_q.imag, ph_r.real, ph_r.imag, ph_f.real, ph_f.imag, om_q_np[idx], om_r_np[idx]]
+        if lf:
+            parts += [e_q.real, e_q.imag, e_r.real, e_r.imag]
+        self._coeffs = tuple(jnp.asarray(c.reshape((n_bins, n_sub) + c.shape[1:])) for c in parts)
+        self.backend = _choose_backend(backend, "solve a Purcell filter or low-frequency dephasing (two-mode, "
+                                                "white-noise kernel)")
+        q_shape = (nq,) + (1,) * nd
+        p_shape = (nq, nr) + (1,) * (nd - 1)
+
+        def shared_from(cf):
+            cqr, cqi, prr, pri, pfr, pfi, oq, orr = cf[:8]
+            cqs = tuple((jnp.reshape(cqr[i], q_shape), jnp.reshape(cqi[i], q_shape)) for i in range(3))
+            crs = tuple((c_r[0] * prr[i], c_r[0] * pri[i]) for i in range(3))
+            cfs = tuple((c_f[0] * pfr[i], c_f[0] * pfi[i]) for i in range(3)) if filt else (None,) * 3
+            frame = None
+            if lf:
+                eqr, eqi, err, eri = cf[8:]
+                pq, pr = (eqr[:, None], eqi[:, None]), (err[None, :], eri[None, :])
+                p = (pq[0] * pr[0] - pq[1] * pr[1], pq[0] * pr[1] + pq[1] * pr[0])
+                frame = (jnp.reshape(p[0], p_shape), jnp.reshape(p[1], p_shape))
+            return (cqs, crs, cfs, oq, orr, frame)
+
+        self._compile(traj_step, shared_from, n_norm, bool(chans), k_jump_j, nd)
+
+    def _compile(self, batched_step, shared_from, n_norm: int, has_jumps: bool, k_jump_j, nd: int):
+        """The jitted runs (`run_keys`, `run_noise`) around one step function `batched_step`
+        (carry, (normals, uniforms), shared) of states with `nd` mode axes and a trailing
+        trajectory axis; `shared_from` turns one step's precomputed coefficients into its
+        `shared` argument."""
+        grid, store_states = self.grid, self.store_states
+        n_sub = grid.n_sub
+        chans = has_jumps
+        axes = tuple(range(nd))
+        to_batch_last = tuple(range(1, nd + 1)) + (0,)
+        to_batch_first = (nd,) + axes
+        states_order = (nd + 1, 0) + tuple(range(1, nd + 1))
 
         def draw_all(keys):
             """The noise of `run_keys`, as arrays: normals (B, n_bins, n_sub, n_norm), uniforms
@@ -298,12 +596,6 @@ class SSEIntegrator:
 
         self._draw_all = jax.jit(draw_all)
 
-        def shared_from(cf):
-            cqr, cqi, prr, pri, oq, orr = cf
-            cqs = tuple((cqr[i][:, None, None], cqi[i][:, None, None]) for i in range(3))
-            crs = tuple((sr_c[0] * prr[i], sr_c[0] * pri[i]) for i in range(3))
-            return (cqs, crs, oq, orr)
-
         def bin_scan(carry, cf, normals, unis):
             def body(c, xs):
                 cfj, nrm, un = xs
@@ -316,12 +608,12 @@ class SSEIntegrator:
             return carry, out
 
         def init_carry(psi0, thr0):
-            psi0 = jnp.transpose(psi0.astype(jnp.complex128), (1, 2, 0))
-            psi0 = psi0 / jnp.sqrt(jnp.sum(jnp.abs(psi0) ** 2, axis=(0, 1), keepdims=True))
+            psi0 = jnp.transpose(psi0.astype(jnp.complex128), to_batch_last)
+            psi0 = psi0 / jnp.sqrt(jnp.sum(jnp.abs(psi0) ** 2, axis=axes, keepdims=True))
             pair = (jnp.real(psi0), jnp.imag(psi0))
             nb = psi0.shape[-1]
             if chans:
-                rate0 = jnp.sum((pair[0] ** 2 + pair[1] ** 2) * k_jump_j, axis=(0, 1))
+                rate0 = jnp.sum((pair[0] ** 2 + pair[1] ** 2) * k_jump_j, axis=axes)
             else:
                 rate0 = jnp.zeros(nb)
             return (pair, jnp.zeros(nb), thr0, rate0, jnp.zeros(nb, jnp.int32))
@@ -329,8 +621,8 @@ class SSEIntegrator:
         def finish(carry, outs):
             rec = jnp.transpose(outs[0])
             sig = jnp.transpose(outs[1])
-            psi = jnp.transpose(carry[0][0] + 1j * carry[0][1], (2, 0, 1))
-            states = jnp.transpose(outs[2], (3, 0, 1, 2)) if store_states else None
+            psi = jnp.transpose(carry[0][0] + 1j * carry[0][1], to_batch_first)
+            states = jnp.transpose(outs[2], states_order) if store_states else None
             return rec, sig, psi, carry[4], states
 
         def run_keys(psi0, keys, coeffs):
@@ -391,16 +683,16 @@ class SSEIntegrator:
         )
 
 
-def _choose_backend(backend: str, needs_jax: bool) -> str:
+def _choose_backend(backend: str, jax_only: str | None) -> str:
     """'numba' (the fused kernel of sse_fused) or 'jax' for 'auto' | 'numba' | 'jax': the
     simulator's rule (`simulation.backends.resolve_backend`: numba when installed and jax runs
-    on the CPU), except that a run needing what only the jax path has (stored states, an
-    extra diagonal term) takes jax."""
+    on the CPU), except that a run needing what only the jax path has (`jax_only` says what it
+    is, as a verb phrase: store states, take an extra diagonal term, solve a filter model) takes jax."""
     if backend not in ("auto", "numba", "jax"):
         raise ValueError(f"SSE backend must be 'auto', 'numba' or 'jax', got {backend!r}")
-    if needs_jax:
+    if jax_only:
         if backend == "numba":
-            raise ValueError("SSE backend 'numba' does not store states or take extra_diag; use backend='jax'")
+            raise ValueError(f"SSE backend 'numba' does not {jax_only}; use backend='jax'")
         return "jax"
     from ..simulation.backends import resolve_backend
 

@@ -69,9 +69,10 @@ class TimeGrid:
 class Trajectories:
     """Output of a batch. records[b, k]: integral of the demodulated record over bin k
     (complex, I + iQ; homodyne: real part only); signal[b, k]: the same integral of its
-    noise-free part sqrt(eta kappa) <a_r> (the conditional mean); psi_final[b]: final
-    normalised state (interaction picture); jumps[b]: number of quantum jumps; states
-    [b, k] the state at the end of bin k if requested."""
+    noise-free part sqrt(eta kappa) <a> (the conditional mean; a = a_f, kappa = kappa_f with a
+    Purcell filter, else the resonator's); psi_final[b]: final normalised state (interaction
+    picture, shape model.mode_levels); jumps[b]: number of quantum jumps; states[b, k] the
+    state at the end of bin k if requested."""
 
     records: np.ndarray
     signal: np.ndarray

@@ -146,12 +146,17 @@ def test_paper_purcell_has_table_1_linewidth_and_a_filtered_t1(purcell):
     assert rates.t1 == pytest.approx(1.0 / kappa_q, rel=0.01)  # the filter leaves almost only kappa_q
 
 
-def test_the_fused_backend_refuses_the_filter_model_and_auto_takes_jax(purcell):
+def test_the_fused_backend_solves_the_filter_model_and_auto_takes_it(purcell):
+    """The fused kernels cover the filter and low-frequency models (`fused_modes`): 'numba' is
+    accepted and 'auto' takes it where jax runs on CPU (tests/simulation/test_fused_modes.py
+    compares the two)."""
+    from demol_compiler.jax64 import jax
+
     model = build_model(purcell, "q0", LEVELS)
-    assert resolve_backend("auto", model) == "jax"
+    fused = numba_available() and jax.default_backend() == "cpu"
+    assert resolve_backend("auto", model) == ("numba" if fused else "jax")
     if numba_available():
-        with pytest.raises(ValueError, match="filter or low-frequency"):
-            resolve_backend("numba", model)
+        assert resolve_backend("numba", model) == "numba"
 
 
 def test_paper_purcell_compiles_and_its_readout_line_drives_the_filter(purcell, tmp_path):
@@ -172,23 +177,23 @@ def test_paper_purcell_compiles_and_its_readout_line_drives_the_filter(purcell, 
 
 
 def test_the_cli_on_a_filter_schedule(purcell, tmp_path, capsys):
-    """demol simulate runs it on jax at N_Q,N_R,N_F (auto resolved with the model, not numba);
-    demol readout and verify refuse it at once (the SME does not monitor a filter yet), rc 2, no file."""
+    """demol simulate runs it at N_Q,N_R,N_F (auto resolved with the model: the fused kernels where
+    numba is installed and jax runs on CPU); demol readout monitors the filter output at N_Q,N_R,N_F
+    (tests/readout/test_readout_sse_filter.py checks the physics)."""
     import json
 
     import demol_compiler as demol
     from demol_compiler.cli import main
+    from demol_compiler.jax64 import jax
 
     path = tmp_path / "pp.h5"
     demol.save_schedule(demol.compile_schedule(purcell, demol.DemolitionMeasure(qubit="q0"), calibrate=False), path)
     out = tmp_path / "sim.json"
     assert main(["simulate", str(path), "--levels", "3,5,3", "--t-stop", "0.5", "--quiet", "--out", str(out)]) == 0
     result = json.loads(out.read_text())
-    assert result["backend"] == "jax" and result["levels"] == [3, 5, 3]
-    for command in (["readout", str(path), "--shots", "8"], ["verify", str(path), "--fast", "--shots", "8"]):
-        target = tmp_path / f"{command[0]}.json"
-        capsys.readouterr()
-        assert main(command + ["--quiet", "--out", str(target)]) == 2
-        err = capsys.readouterr().err
-        assert "SME readout checker" in err and "Purcell filter" in err
-        assert not target.exists()
+    fused = numba_available() and jax.default_backend() == "cpu"
+    assert result["backend"] == ("numba" if fused else "jax") and result["levels"] == [3, 5, 3]
+    target = tmp_path / "readout.json"
+    assert main(["readout", str(path), "--shots", "8", "--levels", "3,5,3", "--quiet", "--out", str(target)]) == 0
+    readout = json.loads(target.read_text())
+    assert readout["levels"] == [3, 5, 3] and readout["shots"] == 8 and np.isfinite(readout["snr"])
