@@ -69,19 +69,21 @@ def block_step(schedule: SampledSchedule, model, drives: dict, t0: float, t1: fl
     return dt
 
 
-def _photon_tail(rho: np.ndarray, n_q: int, n_r: int, from_level: int) -> float:
-    """Largest P(n_r >= from_level) over a batch of density matrices (B, D, D)."""
-    diag = np.real(np.diagonal(rho, axis1=1, axis2=2)).reshape(rho.shape[0], n_q, n_r)
-    return float(diag[:, :, from_level:].sum(axis=(1, 2)).max())
+def _photon_tail(rho: np.ndarray, n_q: int, n_r: int, from_level: int, n_f: int = 1) -> float:
+    """Largest P(n_r >= from_level) over a batch of density matrices (B, D, D), D = n_q n_r n_f."""
+    diag = np.real(np.diagonal(rho, axis1=1, axis2=2)).reshape(rho.shape[0], n_q, n_r, n_f)
+    return float(diag[:, :, from_level:, :].sum(axis=(1, 2, 3)).max())
 
 
-def _resize_resonator(rho: np.ndarray, n_q: int, n_r: int, n_new: int) -> np.ndarray:
-    """Density matrices (B, D, D) with the resonator cut to (or padded with empty levels up to) n_new."""
+def _resize_resonator(rho: np.ndarray, n_q: int, n_r: int, n_new: int, n_f: int = 1) -> np.ndarray:
+    """Density matrices (B, D, D) with the resonator cut to (or padded with empty levels up to)
+    n_new; a filter mode (n_f levels, last axis) is kept as it is."""
     b = rho.shape[0]
-    out = np.zeros((b, n_q, n_new, n_q, n_new), np.complex128)
+    out = np.zeros((b, n_q, n_new, n_f, n_q, n_new, n_f), np.complex128)
     k = min(n_r, n_new)
-    out[:, :, :k, :, :k] = rho.reshape(b, n_q, n_r, n_q, n_r)[:, :, :k, :, :k]
-    return out.reshape(b, n_q * n_new, n_q * n_new)
+    out[:, :, :k, :, :, :k, :] = rho.reshape(b, n_q, n_r, n_f, n_q, n_r, n_f)[:, :, :k, :, :, :k, :]
+    d = n_q * n_new * n_f
+    return out.reshape(b, d, d)
 
 
 def _padded(result, model):
@@ -90,7 +92,7 @@ def _padded(result, model):
     pad = np.zeros(dist.shape[:-1] + (model.n_r,))
     pad[..., : dist.shape[-1]] = dist
     return replace(result, photon_distribution=pad, levels=model.levels,
-                   final_rho=_resize_resonator(result.final_rho, model.n_q, dist.shape[-1], model.n_r))
+                   final_rho=_resize_resonator(result.final_rho, model.n_q, dist.shape[-1], model.n_r, model.n_f))
 
 
 def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_start: float = 0.0, t_stop=None,
@@ -123,7 +125,8 @@ def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_star
     states = np.stack([parse_initial(x, model) for x in states])  # bad labels fail here, before any bar
     cut_model = None
     if resonator_cut is not None and resonator_cut[0] < model.n_r:
-        cut_model = build_model(schedule.device, schedule.timed.qubit, (model.n_q, int(resonator_cut[0])))
+        cut_model = build_model(schedule.device, schedule.timed.qubit, model.mode_levels[:1] + (int(resonator_cut[0]),)
+                                + model.mode_levels[2:])  # a filter keeps its levels
     bar = None
     if progress and observe_every is not None:
         from tqdm.auto import tqdm
@@ -141,8 +144,9 @@ def simulate_schedule(schedule: SampledSchedule, initial, *, levels=None, t_star
             run = None
             if cut_model is not None and max_drive_frequency(drives.get("resonator"), (a, b)) == 0.0:
                 n_cut, tol = cut_model.n_r, float(resonator_cut[1])
-                if _photon_tail(states, model.n_q, model.n_r, n_cut - 2) <= tol:
-                    small = simulate(cut_model, shifted, _resize_resonator(states, model.n_q, model.n_r, n_cut), b - a,
+                if _photon_tail(states, model.n_q, model.n_r, n_cut - 2, model.n_f) <= tol:
+                    small = simulate(cut_model, shifted, _resize_resonator(states, model.n_q, model.n_r, n_cut, model.n_f),
+                                     b - a,
                                      dt=block_step(schedule, cut_model, drives, a, b), observe_every=every,
                                      error_estimate=error_estimate, progress=bar is not None, backend=backend, bar=bar)
                     tail = float(small.photon_distribution[..., n_cut - 2:].sum(axis=-1).max())

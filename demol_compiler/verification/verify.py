@@ -14,7 +14,8 @@ samples by its reconstruction rule (`simulation.drives_from_schedule`). Runs:
   SME readout     of Stage I (`demol_compiler.readout.run_readout`)
   truncation      the full protocol again with one more transmon level (and the resonator at
                   FAST_RESONATOR_LEVELS, converged to 1e-5 on the paper schedule): the change
-                  of every P(g), with a warning above TRUNCATION_WARNING
+                  of every P(g), with a warning above TRUNCATION_WARNING; with a Purcell
+                  filter, once more with one more filter level (`filter_check_levels`)
 Stage-alone runs use the schedule's own drives on a clock shifted to the block start
 (`pulses.reconstruction.shift_drive`, exact). Every run goes block by block, each block with the
 step of what it plays; blocks with nothing on the resonator line and a photon tail
@@ -36,7 +37,7 @@ from ..model.schedule import SampledSchedule
 from ..simulation.drives import max_drive_frequency
 from .schedule_run import FINE_BLOCKS, block_step, schedule_segments, simulate_schedule
 
-__all__ = ["estimate_seconds", "verify_levels", "FULL_INITIAL", "FAST_RESONATOR_LEVELS", "TRUNCATION_WARNING", "truncation_check_levels", "fast_levels", "VerifyRun", "verify_schedule", "stage_checks", "RESONATOR_CUT"]
+__all__ = ["estimate_seconds", "verify_levels", "FULL_INITIAL", "FAST_RESONATOR_LEVELS", "TRUNCATION_WARNING", "truncation_check_levels", "filter_check_levels", "fast_levels", "VerifyRun", "verify_schedule", "stage_checks", "RESONATOR_CUT"]
 
 FULL_INITIAL = ("g", "e", "e+0.1f")
 #: Resonator levels of `--fast` (the transmon keeps the spec's levels: cutting them changed
@@ -61,9 +62,31 @@ def verify_levels(schedule: SampledSchedule, levels: tuple[int, int] | None, fas
     return tuple(levels)
 
 
-def truncation_check_levels(levels: tuple[int, int]) -> tuple[int, int]:
-    """(N_q + 1, min(N_r, FAST_RESONATOR_LEVELS)): the truncation of verify's check run."""
-    return levels[0] + 1, min(levels[1], FAST_RESONATOR_LEVELS)
+def truncation_check_levels(levels: tuple[int, ...]) -> tuple[int, ...]:
+    """(N_q + 1, min(N_r, FAST_RESONATOR_LEVELS)) and a filter's N_f as it is: the truncation of
+    verify's check run."""
+    return (levels[0] + 1, min(levels[1], FAST_RESONATOR_LEVELS)) + tuple(levels[2:])
+
+
+def filter_check_levels(model) -> tuple[int, int, int] | None:
+    """(N_q, min(N_r, FAST_RESONATOR_LEVELS), N_f + 1): verify's check of the Purcell filter's
+    truncation (None without a filter). With the transmon check, every mode is checked at one
+    more level or, for the resonator, against a cut (FAST_RESONATOR_LEVELS)."""
+    if not model.has_filter:
+        return None
+    return model.n_q, min(model.n_r, FAST_RESONATOR_LEVELS), model.n_f + 1
+
+
+def _filter_check(run, levels, reset: dict) -> dict:
+    """The filter check's entry of the report: its P(g), their change, and a warning above
+    TRUNCATION_WARNING."""
+    checked = {label: float(run.populations[k, -1, 0]) for k, label in enumerate(FULL_INITIAL)}
+    change = {label: checked[label] - reset[label] for label in FULL_INITIAL}
+    worst = max(abs(v) for v in change.values())
+    return {"levels": list(levels), "reset_fidelity": checked, "change": change, "max_abs_change": worst,
+            "warning": None if worst <= TRUNCATION_WARNING else (
+                f"P(g) changes by up to {100 * worst:.2f} % with one more filter level ({levels[2]}): the result is "
+                f"not converged at {levels[2] - 1} filter levels; raise purcell_filter.levels")}
 
 
 STAGE_I_OBSERVE = 0.25  # ns, Stage I run alone
@@ -103,11 +126,11 @@ def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: 
     t0 = time.perf_counter()
     runner.advance(rho, times, zeros, zeros, threads=1)
     step = (time.perf_counter() - t0) / 16
-    check = truncation_check_levels(levels)
+    check = truncation_check_levels(model.mode_levels)
     check_model = build_model(schedule.device, schedule.timed.qubit, check)
 
     n_cut = RESONATOR_CUT[0]
-    cut_cost = ((model.n_q * n_cut) / model.dim) ** 2 if n_cut < model.n_r else 1.0
+    cut_cost = ((model.n_q * n_cut * model.n_f) / model.dim) ** 2 if n_cut < model.n_r else 1.0
 
     def steps(m, t0, t1):  # cost of a block-by-block run over [t0, t1] (ns) in steps at `levels`
         total = 0.0
@@ -121,6 +144,11 @@ def estimate_seconds(schedule: SampledSchedule, levels: tuple[int, int], shots: 
         if block.name != "readout_reset":  # Stage I alone comes from the full run
             lindblad += STAGE_CHECK_STATES.get(block.name, 0) * steps(model, block.start, block.stop)
     lindblad += len(FULL_INITIAL) * steps(check_model, 0.0, schedule.duration) * (check_model.dim / model.dim) ** 2
+    filter_levels = filter_check_levels(model)
+    if filter_levels is not None:
+        filter_model = build_model(schedule.device, schedule.timed.qubit, filter_levels)
+        lindblad += (len(FULL_INITIAL) * steps(filter_model, 0.0, schedule.duration)
+                     * (filter_model.dim / model.dim) ** 2)
     blocks = {b.name: b.duration for b in schedule.timed.blocks}
     sse_steps = shots * (1 + extra_etas) * blocks.get("readout_reset", 0.0) / READOUT_MAX_DT
     work = lindblad * step + sse_steps * step * SSE_STEP_RATIO * model.dim / 125.0
@@ -356,9 +384,13 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
                                backend=backend, observe_blocks=finer, resonator_cut=RESONATOR_CUT)
         stages_job = pool.submit(stage_checks, schedule, model, levels, backend, with_stage1=False,
                                  resonator_cut=RESONATOR_CUT)
-        check_levels = truncation_check_levels(levels)
+        check_levels = truncation_check_levels(model.mode_levels)
         check_job = pool.submit(simulate_schedule, schedule, FULL_INITIAL, levels=check_levels, progress=False,
                                 backend=backend, observe_every=None, error_estimate=False)
+        filter_levels = filter_check_levels(model)
+        filter_job = None if filter_levels is None else pool.submit(
+            simulate_schedule, schedule, FULL_INITIAL, levels=filter_levels, progress=False, backend=backend,
+            observe_every=None, error_estimate=False)
         readout_job = None
         extra_jobs = []
         if b1 is not None and shots > 0:
@@ -369,6 +401,7 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
         full = full_job.result()
         later_stages, _, stage_runs = stages_job.result()
         check = check_job.result()
+        filter_run = None if filter_job is None else filter_job.result()
         readout = readout_job.result() if readout_job is not None else None
         extra_readouts = [job.result() for job in extra_jobs]
     stages, stage1 = {}, None
@@ -389,11 +422,16 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
     change = {label: checked[label] - reset[label] for label in FULL_INITIAL}
     worst = max(abs(v) for v in change.values())
     truncation = {
-        "levels": list(check_levels), "reset_fidelity": checked, "change": change, "max_abs_change": worst,
+        "levels": list(build_model(schedule.device, schedule.timed.qubit, check_levels).mode_levels),
+        "reset_fidelity": checked, "change": change, "max_abs_change": worst,
         "warning": None if worst <= TRUNCATION_WARNING else (
             f"P(g) changes by up to {100 * worst:.2f} % with one more transmon level ({check_levels[0]}): the result "
             f"is not converged at {levels[0]} levels; raise transmon.levels or weaken the strongest drive"),
     }
+    if filter_run is not None:
+        truncation["filter_check"] = _filter_check(filter_run, filter_levels, reset)
+        if truncation["warning"] is None and truncation["filter_check"]["warning"]:
+            truncation["warning"] = truncation["filter_check"]["warning"]
     residual_e = 1.0 - reset["e"]
     passive = _passive_time(schedule, residual_e)
     report = {
@@ -401,7 +439,7 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
         "reset_fidelity": reset,
         "stages": stages,
         "readout": readout_report,
-        "levels": list(levels),
+        "levels": list(model.mode_levels),  # the filter too
         "integration_error": max(errors) if errors else None,
         "resonator_cut": _cut_report(levels, {"full protocol": full, **dict(zip(later_stages, stage_runs))}),
         "truncation_check": truncation,
@@ -431,7 +469,7 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
             "resonator_cut": (f"blocks that play nothing on the resonator line and hold P(n_r >= {RESONATOR_CUT[0] - 2}) <= "
                               f"{RESONATOR_CUT[1]:g} at their start and at every observation run at {RESONATOR_CUT[0]} "
                               "resonator levels (else at the full truncation); runs lists every block's levels and tail"),
-            "truncation_check": f"the full protocol at {check_levels[0]} x {check_levels[1]} levels (one more transmon level); change = its P(g) minus the report's, warning above {TRUNCATION_WARNING:g}",
+            "truncation_check": f"the full protocol at {check_levels[0]} x {check_levels[1]} levels (one more transmon level); change = its P(g) minus the report's, warning above {TRUNCATION_WARNING:g}; filter_check (a filter device only): the same with one more filter level",
             "speedup_vs_passive": "time for |e> to decay passively (kappa_q, thermal) to the protocol's residual excitation from e, over the schedule duration",
         },
     }
