@@ -43,7 +43,8 @@ diffusive part keeps strong order 1 (tested in tests/readout/test_readout_sse.py
 drift <a_r> h is the trapezoid of its values at the start of the step and after step 1
 (the same increment enters the kick).
 
-Filter and low-frequency models (`LindbladModel.two_mode` false; jax path only, `_init_modes`).
+Filter and low-frequency models (`LindbladModel.two_mode` false, `_init_modes`; the fused CPU
+kernel is `sse_fused_modes`, same scheme and noise).
 The state is (N_q, N_r, N_f) (N_f = 1: no filter axis), and
     H_I(t) = g X_q X_r + J X_r X_f + Omega_q X_q + Omega_ro X_ro,  X_f(t) = a_f e^{-i w_f t} + h.c.,
 X_ro = X_f when the readout line targets the filter (readout_mode 'filter'), else X_r.
@@ -72,6 +73,11 @@ X_ro = X_f when the readout line targets the filter (readout_mode 'filter'), els
     unitary, so it neither changes the norm nor the record, and it costs two real
     (N_q N_r)^2 matrix products per step (the rest of the step is local shifts). Every kick
     takes one extra standard normal per step and noisy mode (the last columns of `normals`).
+
+Backends: 'auto' and 'numba' run the fused numba kernels (`sse_fused` for the two-mode model,
+`sse_fused_modes` otherwise) when numba is installed and jax runs on the CPU, with the noise jax
+draws from the same PRNG streams (`run`) or the noise given (`run_with_noise`); storing states
+and `extra_diag` take the jax path.
 """
 
 from __future__ import annotations
@@ -90,8 +96,8 @@ __all__ = ["SSEIntegrator", "unsupported_model", "dressed_pair_basis"]
 
 def unsupported_model(model: LindbladModel) -> str | None:
     """None when the SME solves `model`, else why not. It solves every model of
-    `physics.operators`: the two-mode one (both backends) and, on the jax path, a Purcell filter
-    (monitoring sqrt(eta kappa_f) a_f) and low-frequency dephasing. Kept for the callers that ask
+    `physics.operators`: the two-mode one and a Purcell filter (monitoring sqrt(eta kappa_f) a_f) and
+    low-frequency dephasing, on both backends. Kept for the callers that ask
     before long runs (`demol verify`)."""
     return None
 
@@ -311,8 +317,10 @@ class SSEIntegrator:
         self.backend = _choose_backend(backend, "store states or take extra_diag" if store_states or extra_diag is not None
                                        else None)
         if self.backend == "numba":
-            from .sse_fused import KINDS
+            from .sse_fused import KINDS, run_batch
 
+            self._fused_fn = run_batch
+            self._fused_shape = (nq, nr)
             self._fused = dict(
                 cq=np.ascontiguousarray(ph_q), cr=np.ascontiguousarray(ph_r),
                 om_q=np.ascontiguousarray(om_q_np[idx]), om_r=np.ascontiguousarray(om_r_np[idx]),
@@ -547,8 +555,33 @@ class SSEIntegrator:
         if lf:
             parts += [e_q.real, e_q.imag, e_r.real, e_r.imag]
         self._coeffs = tuple(jnp.asarray(c.reshape((n_bins, n_sub) + c.shape[1:])) for c in parts)
-        self.backend = _choose_backend(backend, "solve a Purcell filter or low-frequency dephasing (two-mode, "
-                                                "white-noise kernel)")
+        self.backend = _choose_backend(backend, "store states or take extra_diag" if self.store_states or extra_diag is not None
+                                       else None)
+        if self.backend == "numba":
+            from .sse_fused_modes import KINDS_MODES, run_batch_modes
+
+            ladder_np = [np.append(np.sqrt(np.arange(1, n, dtype=np.float64)), 0.0) for n in (nr, model.n_f)]
+            if lf:
+                v_np, vt_np = np.ascontiguousarray(vecs), np.ascontiguousarray(vecs.T)
+                lw_np = np.ascontiguousarray(np.stack([np.sqrt(0.5 * getattr(model, f"gamma_{m}")) * weights[m] for m in lf]))
+            else:
+                v_np = vt_np = np.zeros((0, 0))
+                lw_np = np.zeros((0, d_pair))
+            full = (nq, nr, model.n_f)
+            self._fused_fn = run_batch_modes
+            self._fused_shape = full
+            self._fused = dict(
+                cq=np.ascontiguousarray(ph_q), cr=np.ascontiguousarray(ph_r), cf=np.ascontiguousarray(ph_f),
+                om_q=np.ascontiguousarray(om_q_np[idx]), om_r=np.ascontiguousarray(om_r_np[idx]),
+                e_q=np.ascontiguousarray(e_q), e_r=np.ascontiguousarray(e_r), sr=ladder_np[0], sf=ladder_np[1],
+                half_k=np.ascontiguousarray(np.reshape(0.5 * (kap_tot * level[mon] + k_jump), full)),
+                k_jump=np.ascontiguousarray(np.reshape(k_jump, full)),
+                chan_diag=np.ascontiguousarray(np.stack([np.reshape(r * dg, full) for r, _, dg in chans]) if chans
+                                               else np.zeros((0,) + full)),
+                chan_kind=np.array([KINDS_MODES[k] for _, k, _ in chans], dtype=np.int64),
+                v=v_np, vt=vt_np, lw=lw_np, g=float(g), jc=float(jc), h=float(h), n_sub=int(n_sub),
+                s_mon=complex(s_mon), s_un=float(s_un), hetero=bool(hetero), milstein=bool(milstein), ito=complex(ito),
+                has_q=bool(has_q), filt=bool(filt), on_filter=bool(on_filter), mon=int(mon), n_diff=int(n_diff))
         q_shape = (nq,) + (1,) * nd
         p_shape = (nq, nr) + (1,) * (nd - 1)
 
@@ -659,27 +692,40 @@ class SSEIntegrator:
         rec, sig, psi, jumps, states = (None if x is None else np.asarray(x) for x in out)
         return Trajectories(rec, sig, psi, jumps, states)
 
+    def _run_fused(self, psi0, normals, unis, thr0) -> Trajectories:
+        """The fused kernel (`sse_fused`, `sse_fused_modes`) on noise laid out per trajectory:
+        normals (B, n_bins, n_sub, n_norm), uniforms (B, n_bins, n_sub, 2), thresholds (B,)."""
+        psi0 = np.asarray(psi0, dtype=np.complex128)
+        b = psi0.shape[0]
+        psi0 = np.ascontiguousarray(psi0.reshape((b,) + self._fused_shape))
+        rec, sig, psi, jumps = self._fused_fn(psi0, np.ascontiguousarray(normals, dtype=np.float64),
+                                              np.ascontiguousarray(unis, dtype=np.float64),
+                                              np.ascontiguousarray(thr0, dtype=np.float64), **self._fused)
+        if not (np.all(np.isfinite(rec)) and np.all(np.isfinite(psi))):
+            raise FloatingPointError("SSE (numba): non-finite state; rerun with backend='jax'")
+        return Trajectories(rec, sig, psi.reshape((b,) + self.model.mode_levels), jumps, None)
+
     def run(self, psi0, keys) -> Trajectories:
         if self.backend == "numba":
-            from .sse_fused import run_batch
-
             normals, unis, thr0 = (np.asarray(x) for x in self._draw_all(jnp.asarray(keys)))
-            rec, sig, psi, jumps = run_batch(np.ascontiguousarray(np.asarray(psi0, dtype=np.complex128)), normals, unis,
-                                             thr0, **self._fused)
-            if not (np.all(np.isfinite(rec)) and np.all(np.isfinite(psi))):
-                raise FloatingPointError("SSE (numba): non-finite state; rerun with backend='jax'")
-            return Trajectories(rec, sig, psi, jumps, None)
+            return self._run_fused(psi0, normals, unis, thr0)
         return self._wrap(self._run_keys(jnp.asarray(psi0), jnp.asarray(keys), self._coeffs))
 
     def run_with_noise(self, psi0, normals, uniforms=None, thresholds=None) -> Trajectories:
-        normals = jnp.asarray(normals, dtype=jnp.float64)
+        """`run` with the noise given: normals (n_bins, n_sub, B, n_normals), uniforms
+        (n_bins, n_sub, B, 2) (default 1/2) and first jump thresholds (B,) (default inf: no jump)."""
+        normals = np.asarray(normals, dtype=np.float64)
         b = normals.shape[2]
         if uniforms is None:
-            uniforms = jnp.full(normals.shape[:3] + (2,), 0.5)
+            uniforms = np.full(normals.shape[:3] + (2,), 0.5)
         if thresholds is None:
-            thresholds = jnp.full((b,), np.inf)
+            thresholds = np.full((b,), np.inf)
+        if self.backend == "numba":
+            return self._run_fused(psi0, np.moveaxis(normals, 2, 0), np.moveaxis(np.asarray(uniforms, dtype=np.float64), 2, 0),
+                                   np.asarray(thresholds, dtype=np.float64))
         return self._wrap(
-            self._run_noise(jnp.asarray(psi0), normals, jnp.asarray(uniforms), jnp.asarray(thresholds), self._coeffs)
+            self._run_noise(jnp.asarray(psi0), jnp.asarray(normals), jnp.asarray(uniforms), jnp.asarray(thresholds),
+                            self._coeffs)
         )
 
 

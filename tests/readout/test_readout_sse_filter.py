@@ -93,11 +93,12 @@ def test_every_model_is_supported_and_the_dressed_basis_is_dressed_number():
         pair = (vecs * lw[mode][None, :]) @ vecs.T
         np.testing.assert_allclose(np.kron(pair, np.eye(m.n_f)), dressed_number(m, mode), atol=1e-13)
     grid = TimeGrid.for_window(0.0, 1.0, max_dt=1 / 32)
+    from demol_compiler.simulation.backends import numba_available
+
     integ = SSEIntegrator(m, grid)
-    assert integ.backend == "jax" and integ.dephasing_kicks == ("q", "r")
+    assert integ.backend == ("numba" if numba_available() else "jax") and integ.dephasing_kicks == ("q", "r")
     assert integ.jump_channels == ("aq", "aqd", "ar", "ard", "afd")  # no white dephasing left
-    with pytest.raises(ValueError, match="Purcell filter or low-frequency"):
-        SSEIntegrator(m, grid, backend="numba")
+    assert SSEIntegrator(m, grid, backend="jax").backend == "jax"
 
 
 @pytest.mark.parametrize("noise_r,scheme", [("white", "heterodyne"), ("low_frequency", "heterodyne"),
