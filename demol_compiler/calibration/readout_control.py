@@ -64,14 +64,23 @@ def initial_tones(conditional_pulses, transitions, resonator_line: str, window: 
 
 
 def stage1_parametrization(pulses, window: float, qubit, *, drive_max: float = DRIVE_MAX) -> StageParametrization:
-    """Box bounds of the ansatz (module docstring); the shelving pulse is fixed."""
+    """Box bounds of the ansatz (module docstring); the shelving pulse is fixed. Through a
+    Purcell filter the reset tones' bound is RESET_TONE_MAX at the resonator, i.e. divided
+    by |T| of each tone (`physics.filter_response`: 2.7x on paper_purcell)."""
+    from ..physics.filter_response import readout_transfer
+
     ro = qubit.line_for("readout")[0]
+    reset_max = {"RR_g": RESET_TONE_MAX, "RR_f": RESET_TONE_MAX}
+    if qubit.purcell_filter is not None and qubit.readout_target == "filter":
+        for p in pulses:
+            if p.label in reset_max:
+                reset_max[p.label] = RESET_TONE_MAX / abs(readout_transfer(qubit, p.frequency))
     bounds = {
         "shelve_ef": ToneBounds(a_max=1.0, free=()),
         "CD": ToneBounds(a_max=drive_max, df=0.005, free=("amplitude", "length", "detuning")),
         "CD_cancel": ToneBounds(a_max=0.5 * qubit.lines[ro].full_scale, free=("amplitude", "phase", "length")),
-        "RR_g": ToneBounds(a_max=RESET_TONE_MAX, free=("amplitude", "phase", "start", "length")),
-        "RR_f": ToneBounds(a_max=RESET_TONE_MAX, free=("amplitude", "phase", "start", "length")),
+        "RR_g": ToneBounds(a_max=reset_max["RR_g"], free=("amplitude", "phase", "start", "length")),
+        "RR_f": ToneBounds(a_max=reset_max["RR_f"], free=("amplitude", "phase", "start", "length")),
     }
     return StageParametrization(pulses, window, qubit, bounds)
 
@@ -97,7 +106,7 @@ def readout_estimate_cost(param: StageParametrization, phys, *, transmon_line: s
         transmon = [(xy[k, 6] / TWO_PI, resonator_frame_drive(tau, xy[k:k + 1], phys.w_r, xp=jnp))
                     for k in transmon_rows]
         bg, be = readout_branches(phys, tau, eps, transmon, t_switch, decay_bins=decay_bins)
-        out = snr_estimate(eps, bg, be, dt, phys.kappa, phys.gamma, eta)
+        out = snr_estimate(eps, bg, be, dt, phys.kappa, phys.gamma, eta, filter=phys.link)
         f_g = jnp.exp(-0.5 * out["mean_final_photons_g"])
         f_e = jnp.exp(-0.5 * out["mean_final_photons_e"])
         cost = erfc(0.5 * out["snr"]) + reset_weight * (w_g * (1.0 - f_g) + (1.0 - w_g) * (1.0 - f_e))

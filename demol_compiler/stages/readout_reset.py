@@ -7,7 +7,9 @@ qubit in g and RR_e at the one with the qubit in e, whose
 complex amplitudes solve the weighted (w_g > w_e, as the paper's Phi_reset), lightly
 regularised least-squares problem that empties the cavity for both qubit states at the end
 of the window, bring both pointer states back to the origin. Cavity model of <a_r> in the frame of the drive:
-d beta/dt = -(i D_s + kappa/2 + gamma/4) beta - i c*/2 (the dephasing damps <a_r> too).
+d beta/dt = -(i D_s + kappa/2 + gamma/4) beta - i c*/2 (the dephasing damps <a_r> too). With a
+Purcell filter on the readout line, kappa/2 is half the dressed linewidth
+(`physics.linewidths`) and the resonator is driven by T(w) c*/2 (`physics.filter_response`).
 
 Shelving (option `shelve`, default 1): an ef pi pulse on the transmon line at the start of
 the window moves e to f before the pointer states separate, so the readout compares the
@@ -27,6 +29,7 @@ import numpy as np
 
 from ..conventions import TWO_PI
 from ..model.schedule import StageBlock
+from ..physics.filter_response import readout_transfer
 from ..physics.linewidths import resonator_field_damping
 from ..errors import PipelineError
 from ..pipeline.hookspecs import BUILTIN_PRIORITY, PassRegistration, hookimpl
@@ -105,10 +108,13 @@ def design(qubit, transitions, *, window: float, photons: float, t_rise: float, 
     f_bright = transitions.resonator_f if shelve else transitions.resonator_e
     f_drive = 0.5 * (transitions.resonator_g + f_bright)
     line = qubit.line_for("readout")[0]
+    through = qubit.purcell_filter is not None and qubit.readout_target == "filter"
     shelving = (shelve_tone(qubit.line_for("transmon")[0], transitions, shelve_duration),) if shelve else ()
     qr_start = QR_START_FRACTION * shelve_duration if shelve else 0.0
     # QR amplitude from the steady state |beta| = E / (2 |i D + damping|): `photons` = |beta|^2
     amp_qr = 2.0 * math.sqrt(photons) * abs(complex(damping, TWO_PI * (transitions.resonator_g - f_drive)))
+    if through:  # the line drives the filter: the resonator sees T(w) of it
+        amp_qr = amp_qr / abs(readout_transfer(qubit, f_drive))
     split_time = split * window
     qr = flat_top_tone(line, "QR", amp_qr, window, f_drive, t_rise, start=qr_start, stop=split_time)
     rr_units = (
@@ -126,7 +132,8 @@ def design(qubit, transitions, *, window: float, photons: float, t_rise: float, 
         f_drive is a slow phase on the envelope)."""
         env = pulse.envelope.value_at(t)
         offset = TWO_PI * (pulse.frequency - f_drive)
-        return _cavity_response(env * np.exp(-1j * offset * t), dt, detunings[s], damping)
+        beta = _cavity_response(env * np.exp(-1j * offset * t), dt, detunings[s], damping)
+        return beta * readout_transfer(qubit, pulse.frequency) if through else beta
 
     states = ("g", "e")
     weights = np.sqrt(np.array([w_g, 1.0 - w_g]))
@@ -201,7 +208,7 @@ def build_conditional(ctx, window: float):
             return pulses, info
         from ..calibration.readout_control import initial_tones, optimise_readout
 
-        initial = initial_tones(pulses, ctx.transitions, ctx.line_name("resonator"), window, t_rise=t_rise)
+        initial = initial_tones(pulses, ctx.transitions, ctx.qubit.line_for("readout")[0], window, t_rise=t_rise)
         # an interrupted calibration resumes from its checkpoint (removed once the record is saved)
         checkpoint = ctx.store.directories[0] / f"readout_reset-{ctx.calibration_key(window, params)[:16]}.checkpoint"
         checkpoint.parent.mkdir(parents=True, exist_ok=True)
