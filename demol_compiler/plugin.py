@@ -11,6 +11,8 @@ demol-compiler and may change between versions. Importing this module does not i
 from .errors import DemolError, DemolWarning, LegalisationError, PipelineError, PluginError
 from .model.envelopes import EnvelopeShape, FlatTopErf, register_envelope
 from .model.schedule import PulseEvent, StageBlock
+from .physics.filter_response import drive_for_photons, through_filter
+from .physics.linewidths import resonator_linewidth
 from .physics.spectrum import Transitions
 from .pipeline.context import CompileContext
 from .pipeline.hookspecs import BUILTIN_PRIORITY, ENTRY_POINT_GROUP, PassRegistration, hookimpl
@@ -34,6 +36,9 @@ __all__ = [
     "tau_r_window",
     "effective_sideband_coupling",
     "sideband_amplitude",
+    "resonator_linewidth",
+    "through_filter",
+    "drive_for_photons",
     "DemolError",
     "PluginError",
     "PipelineError",

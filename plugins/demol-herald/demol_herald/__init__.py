@@ -2,13 +2,12 @@
 
 After the qubit reset, a short, weak readout tone lets an experiment herald that the reset
 worked: shots whose herald reads |e> are discarded. The pass adds a stage 'herald' after
-'qubit_reset' with one flat-top tone on the resonator line at the dressed readout frequency.
+'qubit_reset' with one flat-top tone on the readout line at the dressed readout frequency
+(through a Purcell filter where the line drives one).
 Options (pipeline.options.herald in the device spec): duration (ns), photons, t_rise (ns).
 """
 
-import math
-
-from demol_compiler.plugin import PassRegistration, StageBlock, flat_top_tone, hookimpl
+from demol_compiler.plugin import PassRegistration, StageBlock, drive_for_photons, flat_top_tone, hookimpl
 
 __version__ = "0.1.0"
 
@@ -18,11 +17,10 @@ def build(ctx) -> StageBlock:
     photons = ctx.option("photons", 1.0)
     t_rise = ctx.option("t_rise", 4.0)
     tr = ctx.transitions  # dressed frequencies (GHz) of this qubit
-    kappa = ctx.qubit.resonator.kappa  # 1/ns
-    detuning = 2 * math.pi * (tr.resonator_g - tr.readout)  # rad/ns
-    # steady state of a driven damped cavity: |alpha| = E / (2 |i D + kappa/2|)
-    amplitude = 2.0 * math.sqrt(photons) * abs(complex(0.5 * kappa, detuning))
-    tone = flat_top_tone(ctx.line_name("resonator"), "herald", amplitude, duration, tr.readout, t_rise)
+    # the steady state of the driven, damped resonator (through a Purcell filter where the
+    # readout line drives one): |alpha|^2 = photons
+    amplitude = drive_for_photons(ctx.qubit, tr.readout, tr.resonator_g, photons)
+    tone = flat_top_tone(ctx.line_name("readout"), "herald", amplitude, duration, tr.readout, t_rise)
     return StageBlock(name="herald", plugin="", start=0.0, duration=duration, pulses=(tone,))
 
 

@@ -4,6 +4,7 @@ Unit tests register the module directly (`extra_plugins`); the end-to-end test p
 plugin from its folder into a temporary directory, as a user would, and compiles with it through
 the `demol` command."""
 
+import cmath
 import importlib.util
 import math
 import os
@@ -16,7 +17,7 @@ import pytest
 
 import demol_compiler as demol
 from demol_compiler.physics.spectrum import transitions
-from demol_compiler.plugin import PipelineError
+from demol_compiler.plugin import PipelineError, resonator_linewidth
 
 HERE = Path(__file__).resolve().parents[1]
 
@@ -71,6 +72,32 @@ def test_tone_fills_the_resonator_with_the_requested_photons(paper):
         for _ in range(int(150.0 / dt)):  # from rest; 150 ns >> 2 / kappa
             alpha += dt * (-(1j * detuning + 0.5 * kappa) * alpha - 0.5j * amp)
         assert abs(abs(alpha) ** 2 - photons) < 1e-2 * photons
+
+
+def test_through_a_purcell_filter_the_tone_fills_the_resonator_as_asked():
+    """On paper_purcell the herald plays on the filter's line: integrating the linear
+    resonator-filter pair (frame of the tone, RWA of J, the filter driven by c*/2 = A e^{-i phi}/2)
+    gives |alpha_r|^2 = photons; the tone is about 2.7x the direct drive."""
+    from demol_compiler.model.device import load_device
+
+    purcell = load_device("paper_purcell")
+    q = purcell.qubit("q0")
+    tone = _compile(purcell, options={"herald": {"photons": 1.0}}).timed.blocks[-1].pulses[0]
+    assert tone.line == q.line_for("readout")[0] and q.readout_target == "filter"
+    t = transitions(purcell, "q0")
+    w = 2 * math.pi * tone.frequency
+    d_r, d_f = 2 * math.pi * t.resonator_g - w, q.purcell_filter.omega - w
+    kf, j = q.purcell_filter.kappa, q.purcell_filter.j
+    c = tone.envelope.amplitude * cmath.exp(-1j * tone.phase)  # c* of the tone (phase 0)
+    ar = af = 0j
+    dt = 0.002
+    for _ in range(int(300.0 / dt)):  # from rest; >> 1 / (the pair's slowest damping)
+        dar = -1j * d_r * ar - 1j * j * af
+        daf = -(1j * d_f + 0.5 * kf) * af - 1j * j * ar - 0.5j * c
+        ar, af = ar + dt * dar, af + dt * daf
+    assert abs(abs(ar) ** 2 - 1.0) < 1e-3
+    direct = 2.0 * abs(complex(0.5 * resonator_linewidth(q), d_r))  # a direct drive of the dressed resonator
+    assert 2.0 < tone.envelope.amplitude / direct < 3.0
 
 
 def test_options_and_their_errors(paper):
