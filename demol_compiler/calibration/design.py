@@ -51,10 +51,6 @@ RESONANCE_SHIFT_TOLERANCE = 0.1
 #: Sideband couplings are capped at this fraction of kappa_r: stronger ones need drives
 #: (E > ~5 rad/ns) whose Floquet resonances stop being truncation-converged and isolated.
 G_MAX_FRACTION = 0.6  # resonances converged to ~0.1 MHz against (6, 8) at E ~ 4.6 rad/ns
-#: A tone whose resonance is not converged is weakened by this factor until it is, down to
-#: E_MIN_BACKOFF (rad/ns); below that the design keeps its warning.
-CONVERGENCE_BACKOFF = 0.85
-E_MIN_BACKOFF = 1.0
 
 
 def _chain_liouvillian(couplings: list[float], decay: float, dephasing: float) -> np.ndarray:
@@ -140,9 +136,7 @@ def converged_sideband(device: DeviceSpec, qubit: str, upper, lower, coupling: f
     """(E, resonance, convergence info) of the sideband tone for `coupling`, kept inside the
     converged range: a tone above E_MAX_CONVERGED is replaced by the E_MAX_CONVERGED one (a weaker
     coupling, said in info['notice']); the resonance is recomputed with one more transmon level,
-    and while it moves by more than RESONANCE_SHIFT_TOLERANCE x g~/2pi the tone is weakened by
-    CONVERGENCE_BACKOFF (said in info['notice']); a shift left above the tolerance at
-    E_MIN_BACKOFF is said in info['warning']."""
+    and a shift above RESONANCE_SHIFT_TOLERANCE x g~/2pi is said in info['warning']."""
     levels = floquet_levels(device, qubit)
     amp, res = sideband_tone_amplitude(device, qubit, upper, lower, coupling, levels)
     info: dict = {"floquet_levels": list(levels), "requested_coupling": coupling}
@@ -153,22 +147,11 @@ def converged_sideband(device: DeviceSpec, qubit: str, upper, lower, coupling: f
         amp = E_MAX_CONVERGED
         res = sideband_resonance(device, qubit, upper, lower, amp, levels=levels)
     check_levels = (levels[0] + 1, levels[1])
-    start_amp = amp
-    while True:
-        check = sideband_resonance(device, qubit, upper, lower, amp, levels=check_levels)
-        shift = abs(check.frequency - res.frequency)
-        tolerance = RESONANCE_SHIFT_TOLERANCE * res.coupling / (2 * math.pi)
-        if shift <= tolerance or amp * CONVERGENCE_BACKOFF < E_MIN_BACKOFF:
-            break
-        amp *= CONVERGENCE_BACKOFF  # a weaker tone mixes in fewer higher levels
-        res = sideband_resonance(device, qubit, upper, lower, amp, levels=levels)
+    check = sideband_resonance(device, qubit, upper, lower, amp, levels=check_levels)
+    shift = abs(check.frequency - res.frequency)
+    tolerance = RESONANCE_SHIFT_TOLERANCE * res.coupling / (2 * math.pi)
     info.update(check_levels=list(check_levels), resonance_shift_ghz=shift, shift_tolerance_ghz=tolerance,
                 converged=bool(shift <= tolerance))
-    if amp < start_amp and shift <= tolerance:
-        info["notice"] = ((info["notice"] + "; ") if "notice" in info else "") + (
-            f"the {start_amp:.2f} rad/ns tone's resonance was not truncation-converged at {levels[0]} transmon "
-            f"levels: lowered to {amp:.2f} rad/ns (coupling {res.coupling:.4g} rad/ns), where it moves by "
-            f"{1e3 * shift:.2f} MHz with one more level (a slower reset)")
     if shift > tolerance:
         info["warning"] = (f"the f{upper[0]}-g{lower[1]}-type sideband resonance at {amp:.2f} rad/ns moves by "
                            f"{1e3 * shift:.2f} MHz with one more transmon level ({check_levels[0]}), more than "
