@@ -163,7 +163,7 @@ def test_plugin_that_fails_to_import_is_named(tmp_path):
 
 @pytest.mark.parametrize("argv, message", [
     (["compile", "paper", "--qubit", "q0", "--max-duration", "-5"], "--max-duration: must be positive"),
-    (["compile", "paper", "--qubit", "q0", "--max-duration", "500"], "the stages take 1000 ns, more than max_duration 500 ns"),
+    (["compile", "paper", "--qubit", "q0", "--max-duration", "200"], "no design fits the 200 ns budget"),
     (["compile", "paper", "--qubit", "q0", "--out-ext", "txt"], "expected a .h5 or .hdf5 or .json file"),
     (["readout", "SCHEDULE", "--shots", "4"], "--shots: need at least 8"),
     (["readout", "SCHEDULE", "--eta", "2"], "--eta: a measurement efficiency lies in (0, 1]"),
