@@ -91,15 +91,7 @@ from ..physics.operators import LindbladModel, lab_hamiltonian_parts, lab_operat
 from .sse_ops import axpy, lower_op, raise_op, scaled, x_act
 from .sse_problem import THRESHOLD_STREAM, Measurement, TimeGrid, Trajectories
 
-__all__ = ["SSEIntegrator", "unsupported_model", "dressed_pair_basis"]
-
-
-def unsupported_model(model: LindbladModel) -> str | None:
-    """None when the SME solves `model`, else why not. It solves every model of
-    `physics.operators`: the two-mode one and a Purcell filter (monitoring sqrt(eta kappa_f) a_f) and
-    low-frequency dephasing, on both backends. Kept for the callers that ask
-    before long runs (`demol verify`)."""
-    return None
+__all__ = ["SSEIntegrator", "dressed_pair_basis"]
 
 
 def dressed_pair_basis(model: LindbladModel, modes) -> tuple[np.ndarray, dict[str, np.ndarray]]:

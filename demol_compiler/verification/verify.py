@@ -361,16 +361,12 @@ def verify_schedule(schedule: SampledSchedule, *, levels=None, shots: int = 600,
     of `shots` trajectories, same seed), reported under readout.other_eta."""
     from ..readout import run_readout
     from ..readout.run import ERROR_BUDGET_DEFINITION, STD_ERROR_DEFINITION
-    from ..readout.sse import unsupported_model
     from ..simulation import build_model
 
     wall = time.perf_counter()
     q = schedule.device.qubit(schedule.timed.qubit)
     levels = verify_levels(schedule, levels, fast)
     model = build_model(schedule.device, schedule.timed.qubit, levels)
-    refusal = unsupported_model(model)
-    if refusal:  # before the long Lindblad runs, not after them
-        raise ValueError(refusal)
     # The full run, the stage-alone checks and the SME readout are independent: they run
     # concurrently (threads; each simulation releases the GIL), so both cores stay busy while
     # the full run's third state would otherwise run alone. The full run and each SME readout

@@ -13,7 +13,7 @@ import pytest
 
 from demol_compiler.jax64 import jax, jnp
 from demol_compiler.physics.operators import dressed_number, lab_hamiltonian_parts, lab_operators, to_interaction_frame
-from demol_compiler.readout.sse import SSEIntegrator, dressed_pair_basis, unsupported_model
+from demol_compiler.readout.sse import SSEIntegrator, dressed_pair_basis
 from demol_compiler.readout.sse_problem import Measurement, TimeGrid, trajectory_keys
 from demol_compiler.simulation.drives import drive_values
 from demol_compiler.simulation.rhs_modes import make_rhs_modes
@@ -87,7 +87,6 @@ def _reference(noise_r: str):
 
 def test_every_model_is_supported_and_the_dressed_basis_is_dressed_number():
     m = filter_model("low_frequency", noise_q="low_frequency")
-    assert unsupported_model(m) is None and unsupported_model(small_model()) is None
     vecs, lw = dressed_pair_basis(m, ("q", "r"))
     for mode in ("q", "r"):
         pair = (vecs * lw[mode][None, :]) @ vecs.T
