@@ -159,7 +159,8 @@ def plan_windows(device: DeviceSpec, qubit: str, defaults: dict[str, float], fix
             f"{sum(held.values()):.6g} ns ({', '.join(held) or 'none'}) and the shortest sideband stages "
             f"{sum(floors.values()):.6g} ns (unconstrained: {parts}). Raise the budget (--budget, at most "
             "--max-duration), or shorten the stages you set (--option STAGE.duration=NS)")
-    plan = _optimise(device, qubit, free, floors, {s: defaults[s] for s in free}, room, t_rise)
+    plan = _optimise(device, qubit, free, floors, {s: defaults[s] for s in free}, room, t_rise,
+                     held.get("gap2", 0.0))
     windows = {s: plan.get(s, unconstrained[s]) for s in unconstrained}
     g_max = sideband_coupling_cap(device, qubit)
     return WindowPlan(windows=windows, unconstrained=unconstrained, budget=budget,
@@ -168,10 +169,11 @@ def plan_windows(device: DeviceSpec, qubit: str, defaults: dict[str, float], fix
                       figures_unconstrained=slot_figures(device, qubit, unconstrained, t_rise, g_max))
 
 
-def _optimise(device, qubit, free, floors, ceilings, room, t_rise) -> dict[str, float]:
+def _optimise(device, qubit, free, floors, ceilings, room, t_rise, gap2_held: float) -> dict[str, float]:
     """The free slots' windows (whole WINDOW_STEP ns) that minimise the predicted residual with
     sum <= room: each stage's residual on a grid of its own window, interpolated in log, then an
-    exhaustive search over the stage windows (gap2 takes the rest, up to its ceiling)."""
+    exhaustive search over the stage windows (gap2 takes the rest, up to its ceiling, when it is
+    free; else its held window, 0 when it is disabled)."""
     q = device.qubit(qubit)
     kappa, gamma = resonator_linewidth(q), q.resonator.gamma
     g_max = sideband_coupling_cap(device, qubit)
@@ -214,7 +216,7 @@ def _optimise(device, qubit, free, floors, ceilings, room, t_rise) -> dict[str, 
             if rest < -1e-9:
                 break
             gap = min(math.floor(rest / WINDOW_STEP + 1e-9) * WINDOW_STEP, ceilings.get("gap2", 0.0)) \
-                if "gap2" in free else 0.0
+                if "gap2" in free else gap2_held
             cost = r_ii[w2] + r_iii[w3][0] + math.exp(-kappa * gap) * r_iii[w3][1]
             if cost < best_cost:
                 best_cost, best = cost, (w2, gap, w3)

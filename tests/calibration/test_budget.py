@@ -105,3 +105,17 @@ def test_the_test_chips_compile_with_no_edits(chip, tmp_path):
     from demol_compiler.schedule import load_schedule
 
     assert load_schedule(out).duration <= 1000.0
+
+
+def test_a_held_gap2_enters_the_plan_with_its_own_window(slow):
+    """gap2 set by the user (125 ns): the plan weighs the photon it leaves by that window, so its
+    Stage II / III split is a minimum of the reported residual (10 ns either way is worse)."""
+    defaults, fixed = slot_windows(slow, "q0", SLOTS, {"gap2": {"duration": 125.0}})
+    plan = plan_windows(slow, "q0", defaults, fixed, 1000.0)
+    assert plan.windows["gap2"] == 125.0 and plan.total <= 1000.0
+    best = sum(plan.figures.values())
+    for shift in (-10.0, 10.0):
+        w = dict(plan.windows)
+        w["leakage_removal"] += shift
+        w["qubit_reset"] -= shift
+        assert sum(slot_figures(slow, "q0", w).values()) > best
