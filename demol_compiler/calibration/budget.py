@@ -121,16 +121,27 @@ def slot_figures(device: DeviceSpec, qubit: str, windows: dict[str, float], t_ri
     g_max = sideband_coupling_cap(device, qubit) if g_max is None else g_max
     out = {}
     if "leakage_removal" in windows:
-        out["leakage_removal"] = swap_coupling(kappa, effective_length(windows["leakage_removal"], t_rise), g_max,
-                                               gamma)[1]
+        out["leakage_removal"] = _chain_figures("leakage_removal", windows["leakage_removal"], kappa, gamma, g_max,
+                                                t_rise)[0]
     if "qubit_reset" in windows:
-        flat = effective_length(windows["qubit_reset"], t_rise)
-        c1, g, residual = lambda_couplings(kappa, flat, g_max, gamma)
+        residual, from_g1, _ = _chain_figures("qubit_reset", windows["qubit_reset"], kappa, gamma, g_max, t_rise)
         out["qubit_reset"] = residual
         if "gap2" in windows:
-            photon = math.exp(-kappa * windows["gap2"])
-            out["gap2"] = photon * chain_residual([c1, g], kappa, 0.5 * gamma, flat, start=2)
+            out["gap2"] = math.exp(-kappa * windows["gap2"]) * from_g1
     return out
+
+
+def _chain_figures(slot: str, window: float, kappa: float, gamma: float, g_max: float, t_rise: float,
+                   starts=None, xatol: float = 1e-7) -> tuple[float, float, tuple[float, float] | None]:
+    """(residual, residual from |g,1>, couplings) of a sideband slot's chain model at `window` (ns):
+    Stage II's |f,0> left (no |g,1> term, no couplings returned), or Stage III's |e,0> left and
+    what it leaves of a photon at its start, with its (c1, g~). starts, xatol: of Stage III's
+    coupling search (`design.lambda_couplings`)."""
+    flat = effective_length(window, t_rise)
+    if slot == "leakage_removal":
+        return swap_coupling(kappa, flat, g_max, gamma)[1], 0.0, None
+    c1, g, residual = lambda_couplings(kappa, flat, g_max, gamma, starts=starts, xatol=xatol)
+    return residual, chain_residual([c1, g], kappa, 0.5 * gamma, flat, start=2), (c1, g)
 
 
 def _floor(slot: str, t_rise: float) -> float:
@@ -185,13 +196,9 @@ def _optimise(device, qubit, free, floors, ceilings, room, t_rise, gap2_held: fl
         values = []
         start = None  # each window's optimum starts the next one's search (longest first)
         for w in coarse[::-1]:
-            flat = effective_length(w, t_rise)
-            if s == "leakage_removal":
-                values.append((swap_coupling(kappa, flat, g_max, gamma)[1], 0.0))
-            else:
-                c1, g, r = lambda_couplings(kappa, flat, g_max, gamma, starts=start, xatol=PLAN_XATOL)
-                start = [(c1, g)]
-                values.append((r, chain_residual([c1, g], kappa, 0.5 * gamma, flat, start=2)))
+            r, from_g1, couplings = _chain_figures(s, w, kappa, gamma, g_max, t_rise, starts=start, xatol=PLAN_XATOL)
+            start = None if couplings is None else [couplings]
+            values.append((r, from_g1))
         grids[s] = (coarse, np.log(np.maximum(np.array(values[::-1]), 1e-300)))
 
     def residual(s, w):
