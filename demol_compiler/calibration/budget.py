@@ -37,7 +37,8 @@ from ..model.device import DeviceSpec
 from ..physics.linewidths import resonator_linewidth
 from ..physics.sideband import effective_sideband_coupling
 from ..pulses.builders import EDGE_RISES
-from .design import E_MAX_CONVERGED, G_MAX_FRACTION, chain_residual, effective_length, lambda_couplings, swap_coupling
+from .chain_model import chain_residual, lambda_couplings, swap_coupling
+from .design import E_MAX_CONVERGED, G_MAX_FRACTION, effective_length
 
 __all__ = ["SLOTS", "STAGE_SLOTS", "DEFAULT_TAU_R", "DEFAULT_BUDGET", "DEFAULT_T_RISE", "WindowPlan", "plan_windows",
            "sideband_coupling_cap", "slot_figures", "slot_windows", "gap_window"]

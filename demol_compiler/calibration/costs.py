@@ -14,7 +14,7 @@ import numpy as np
 from ..jax64 import jax, jnp
 from .parametrize import StageParametrization
 
-__all__ = ["StageCost", "readout_reset_cost", "population_cost"]
+__all__ = ["StageCost", "ensemble_cost", "readout_reset_cost", "population_cost"]
 
 
 class StageCost:
@@ -51,6 +51,23 @@ class StageCost:
             return float(v), np.asarray(g, dtype=np.float64)
 
         return jax_value_and_grad
+
+
+def ensemble_cost(members: list[StageCost], labels: list[str]) -> StageCost:
+    """The mean of `members`' costs (the same coordinates x, e.g. one stage on each chip of a
+    robust calibration's ensemble, `ensemble`), differentiated with jax; its figures are the
+    members' mean and each member's, under its label."""
+    def fn(x):
+        return sum(m.fn(x) for m in members) / len(members)
+
+    def describe(x):
+        each = [m.describe(x) for m in members]
+        out = {k: float(np.mean([d[k] for d in each])) for k in each[0]}
+        out["members"] = {label: d for label, d in zip(labels, each)}
+        return out
+
+    first = members[0]
+    return StageCost(fn, first.param, first.model, first.dt, describe)
 
 
 def _drives(param: StageParametrization, x, lines: dict[str, str]):

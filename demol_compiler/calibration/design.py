@@ -26,17 +26,16 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy.linalg import expm
-from scipy.optimize import minimize
 
 from ..model.device import DeviceSpec
 from ..physics.floquet import sideband_resonance, stark_shifted_transition
 from ..physics.linewidths import resonator_linewidth
 from ..physics.sideband import sideband_amplitude
 from ..pulses.builders import EDGE_RISES, flat_top_tone
+from .chain_model import ChainMember, lambda_couplings, member_residuals, robust_couplings, swap_coupling
 
 __all__ = [
-    "FLOQUET_LEVELS", "G_MAX_FRACTION", "chain_residual", "lambda_couplings", "swap_coupling",
+    "FLOQUET_LEVELS", "G_MAX_FRACTION",
     "sideband_tone_amplitude", "converged_sideband", "floquet_levels", "E_MAX_CONVERGED", "RESONANCE_SHIFT_TOLERANCE",
     "design_qubit_reset", "design_leakage_removal", "effective_length",
 ]
@@ -51,68 +50,6 @@ RESONANCE_SHIFT_TOLERANCE = 0.1
 #: Sideband couplings are capped at this fraction of kappa_r: stronger ones need drives
 #: (E > ~5 rad/ns) whose Floquet resonances stop being truncation-converged and isolated.
 G_MAX_FRACTION = 0.6  # resonances converged to ~0.1 MHz against (6, 8) at E ~ 4.6 rad/ns
-
-
-def _chain_liouvillian(couplings: list[float], decay: float, dephasing: float) -> np.ndarray:
-    """Liouvillian (column-stacked rho) of a chain |0> - c_0 - |1> - ... - |n> whose last
-    state decays at `decay` into an extra sink state and dephases at `dephasing` (the
-    resonator's (gamma/2) D[n] on a one-photon state). Dimension n + 2 (sink last)."""
-    n = len(couplings) + 2
-    h = np.zeros((n, n))
-    for k, c in enumerate(couplings):
-        h[k, k + 1] = h[k + 1, k] = c
-    last, sink = n - 2, n - 1
-    jumps = [np.sqrt(decay) * np.outer(np.eye(n)[sink], np.eye(n)[last]),
-             np.sqrt(dephasing) * np.outer(np.eye(n)[last], np.eye(n)[last])]
-    eye = np.eye(n)
-    lv = -1j * (np.kron(eye, h) - np.kron(h.T, eye))
-    for j in jumps:
-        jd = j.conj().T @ j
-        lv += np.kron(j.conj(), j) - 0.5 * (np.kron(eye, jd) + np.kron(jd.T, eye))
-    return lv
-
-
-def chain_residual(couplings: list[float], decay: float, dephasing: float, duration: float, start: int = 0) -> float:
-    """Population not in the sink after `duration` ns, starting in chain state `start` (0: the first)."""
-    lv = _chain_liouvillian(couplings, decay, dephasing)
-    n = len(couplings) + 2
-    rho0 = np.zeros((n, n))
-    rho0[start, start] = 1.0
-    rho = (expm(lv * duration) @ rho0.reshape(-1, order="F")).reshape(n, n, order="F")
-    return float(1.0 - rho[-1, -1].real)
-
-
-def lambda_couplings(kappa: float, duration: float, g_max: float, gamma: float = 0.0, starts=None,
-                     xatol: float = 1e-7) -> tuple[float, float, float]:
-    """(c1, g~, residual) minimising the population left in the Lambda chain e0 - f0 - g1
-    after `duration` ns from |e,0>, with g~ <= g_max (rad/ns); g1 decays at kappa into g0
-    and dephases with the resonator's gamma/2. starts: (c1, g~) starting points (default four
-    spread over the couplings that matter); xatol: their tolerance (rad/ns)."""
-    def cost(p):
-        c1, g = np.abs(p)
-        return float(np.log(chain_residual([c1, min(g, g_max)], kappa, 0.5 * gamma, duration) + 1e-300))
-
-    if starts is None:
-        starts = [(0.3 * kappa, 0.4 * kappa), (0.15 * kappa, 0.3 * kappa), (0.5 * kappa, 0.6 * kappa),
-                  (0.3 * kappa, 1.0 * kappa)]
-    best = min((minimize(cost, s, method="Nelder-Mead", options={"xatol": xatol, "fatol": 1e-9}) for s in starts),
-               key=lambda r: r.fun)
-    c1, g = np.abs(best.x)
-    return float(c1), float(min(g, g_max)), float(math.exp(best.fun))
-
-
-def swap_coupling(kappa: float, duration: float, g_max: float, gamma: float = 0.0,
-                  photons: int = 1) -> tuple[float, float]:
-    """(g~, residual): the sideband coupling of |f,n-1> <-> |g,n> (resonator state with
-    `photons` = n, decaying at n kappa, dephasing at n^2 gamma/2) that empties |f,n-1>
-    fastest within `duration`; g~ here is the coupling of the n-photon pair."""
-    def cost(p):
-        g = min(abs(p[0]), g_max)
-        return float(np.log(chain_residual([g], photons * kappa, 0.5 * gamma * photons**2, duration) + 1e-300))
-
-    best = min((minimize(cost, [f * kappa], method="Nelder-Mead", options={"xatol": 1e-8, "fatol": 1e-10})
-                for f in (0.25, 0.5, 1.0)), key=lambda r: r.fun)
-    return float(min(abs(best.x[0]), g_max)), float(math.exp(best.fun))
 
 
 def floquet_levels(device: DeviceSpec, qubit: str) -> tuple[int, int]:
@@ -173,14 +110,62 @@ def _sideband_inputs(device: DeviceSpec, qubit: str, duration: float, t_rise: fl
     return q.line_for("transmon")[0], resonator_linewidth(q), q.resonator.gamma, effective_length(duration, t_rise)
 
 
+def _ensemble_chain(device: DeviceSpec, qubit: str, drift_window, line: str):
+    """The robust window's members as the sideband chain sees them (`chain_model.ChainMember`):
+    each member chip's e-f and f0-g1 shifts from the nominal dressed spectrum, its kappa_r and
+    the amplitude factor on the transmon line `line`."""
+    from ..physics.spectrum import transitions
+
+    nominal = transitions(device, qubit)
+    members = []
+    for m in drift_window.members((line,)):
+        chip = m.device(device, qubit)
+        t = transitions(chip, qubit) if m.drifts else nominal
+        members.append(ChainMember(m.label, m.gain(line), t.ef - nominal.ef, t.f0_g1 - nominal.f0_g1,
+                                   resonator_linewidth(chip.qubit(qubit))))
+    return nominal, members
+
+
+def _robust_chain(device, qubit, drift_window, line, couplings, g_max, dephasing, flat, swap, f_ef=None):
+    """(robust couplings, the record's 'robust' entry): the couplings minimising the ensemble-mean
+    chain residual (`chain_model.robust_couplings`) from the nominal design's `couplings`, its
+    Floquet resonance `swap` and (Stage III) its Stark-shifted ef frequency `f_ef` (GHz), which
+    give the AC Stark shifts' growth with the amplitude."""
+    nominal, members = _ensemble_chain(device, qubit, drift_window, line)
+    per_g2 = 1.0 / swap.coupling ** 2
+    stark = (((f_ef - nominal.ef) * per_g2,) if f_ef is not None else ()) + ((swap.frequency - nominal.f0_g1) * per_g2,)
+    before = member_residuals(members, couplings, stark, dephasing, flat)
+    robust, _ = robust_couplings(members, list(couplings), g_max, stark, dephasing, flat)
+    after = member_residuals(members, robust, stark, dephasing, flat)
+    info = {"window": drift_window.key(), "window_text": drift_window.describe(),
+            "members": [m.label for m in members], "stark_ghz_per_coupling2": list(stark),
+            "nominal_design": {"couplings": list(couplings), "member_residuals": before},
+            "couplings": robust, "member_residuals": after,
+            # the trade this design makes (docs/calibration.md "Robust calibration"): chain residual on
+            # the nominal chip and averaged over the window, of the robust design and of the nominal one
+            "front_point": {"nominal_residual": after[0], "ensemble_residual": float(np.mean(after)),
+                            "nominal_design_nominal_residual": before[0],
+                            "nominal_design_ensemble_residual": float(np.mean(before))}}
+    return robust, info
+
+
 def design_qubit_reset(device: DeviceSpec, qubit: str, *, duration: float, t_rise: float,
-                       g_max_fraction: float = G_MAX_FRACTION):
-    """Calibrated 'ef' and 'swap' tones of Stage III and a dict of what was found."""
+                       g_max_fraction: float = G_MAX_FRACTION, drift_window=None):
+    """Calibrated 'ef' and 'swap' tones of Stage III and a dict of what was found; with a
+    `drift_window` (`ensemble.DriftWindow`) the couplings are the ensemble's (`_robust_chain`)."""
     line, kappa, gamma, flat = _sideband_inputs(device, qubit, duration, t_rise)
     c1, g, residual = lambda_couplings(kappa, flat, g_max_fraction * kappa, gamma)
     amp_swap, swap, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
     f_ef = stark_shifted_transition(device, qubit, (2, 0), (1, 0), amp_swap, swap.frequency,
                                     partners=((0, 1),), levels=floquet_levels(device, qubit))
+    robust = None
+    if drift_window is not None:
+        (c1, g), robust = _robust_chain(device, qubit, drift_window, line, [c1, g], g_max_fraction * kappa,
+                                        0.5 * gamma, flat, swap, f_ef)
+        residual = robust["member_residuals"][0]
+        amp_swap, swap, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
+        f_ef = stark_shifted_transition(device, qubit, (2, 0), (1, 0), amp_swap, swap.frequency,
+                                        partners=((0, 1),), levels=floquet_levels(device, qubit))
     amp_ef = math.sqrt(2.0) * c1
     pulses = (
         flat_top_tone(line, "ef", amp_ef, duration, f_ef, t_rise),
@@ -188,16 +173,27 @@ def design_qubit_reset(device: DeviceSpec, qubit: str, *, duration: float, t_ris
     )
     info = {"c1": c1, "g_swap": swap.coupling, "model_residual": residual, "swap_frequency": swap.frequency,
             "ef_frequency": f_ef, "amp_swap": amp_swap, "amp_ef": amp_ef, **convergence}
+    if robust is not None:
+        info["robust"] = robust
     return pulses, info
 
 
 def design_leakage_removal(device: DeviceSpec, qubit: str, *, duration: float, t_rise: float,
-                           g_max_fraction: float = G_MAX_FRACTION):
-    """Calibrated Stage II tone ('swap', f0-g1) and a dict of what was found."""
+                           g_max_fraction: float = G_MAX_FRACTION, drift_window=None):
+    """Calibrated Stage II tone ('swap', f0-g1) and a dict of what was found; with a
+    `drift_window` the coupling is the ensemble's (`_robust_chain`)."""
     line, kappa, gamma, flat = _sideband_inputs(device, qubit, duration, t_rise)
     g, residual = swap_coupling(kappa, flat, g_max_fraction * kappa, gamma, photons=1)
     amp, res, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
+    robust = None
+    if drift_window is not None:
+        (g,), robust = _robust_chain(device, qubit, drift_window, line, [g], g_max_fraction * kappa, 0.5 * gamma,
+                                     flat, res)
+        residual = robust["member_residuals"][0]
+        amp, res, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
     pulses = (flat_top_tone(line, "swap", amp, duration, res.frequency, t_rise),)
     info = {"g_swap": res.coupling, "model_residual": residual, "swap_frequency": res.frequency, "amp_swap": amp,
             **convergence}
+    if robust is not None:
+        info["robust"] = robust
     return pulses, info

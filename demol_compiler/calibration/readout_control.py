@@ -85,8 +85,9 @@ def stage1_parametrization(pulses, window: float, qubit, *, drive_max: float = D
 
 def readout_estimate_cost(param: StageParametrization, phys, *, transmon_line: str, resonator_line: str,
                           dt: float = 0.5, w_g: float = 0.5, reset_weight: float = 1.0, eta: float = 1.0,
-                          decay_bins: int = 12) -> StageCost:
-    """C_I of the module docstring as a function of the coordinates x (jax-differentiable)."""
+                          decay_bins: int = 12, gains: dict[str, float] | None = None) -> StageCost:
+    """C_I of the module docstring as a function of the coordinates x (jax-differentiable), on the
+    chip `phys`; `gains`: factors on the lines' amplitudes (a robust ensemble's member, default 1)."""
     from jax.scipy.special import erfc
 
     from ..jax64 import jax, jnp
@@ -97,9 +98,16 @@ def readout_estimate_cost(param: StageParametrization, phys, *, transmon_line: s
     on_xy = [p for p in param.initial if p.line == transmon_line]  # the rows of param.packed(x, transmon_line)
     transmon_rows = [k for k, p in enumerate(on_xy) if p.label != "shelve_ef"]
 
+    gains = gains or {}
+    amplitude_column = jnp.zeros(9).at[2].set(1.0)  # pulses.tones.PACKED_FIELDS: the amplitude
+
+    def packed(x, line):
+        rows = param.packed(x, line, xp=jnp)
+        return rows * (1.0 + (gains.get(line, 1.0) - 1.0) * amplitude_column)
+
     def figures(x):
-        eps = resonator_frame_drive(tau, param.packed(x, resonator_line, xp=jnp), phys.w_r, xp=jnp)
-        xy = param.packed(x, transmon_line, xp=jnp)
+        eps = resonator_frame_drive(tau, packed(x, resonator_line), phys.w_r, xp=jnp)
+        xy = packed(x, transmon_line)
         # (frequency GHz from the packed omega column, its drive): polarisability at the moving frequency
         transmon = [(xy[k, 6] / TWO_PI, resonator_frame_drive(tau, xy[k:k + 1], phys.w_r, xp=jnp))
                     for k in transmon_rows]
@@ -125,18 +133,28 @@ def readout_estimate_cost(param: StageParametrization, phys, *, transmon_line: s
 
 def optimise_readout(device, qubit: str, pulses, window: float, *, w_g: float = 0.5, reset_weight: float = 1.0,
                      drive_max: float = DRIVE_MAX, maxiter: int = 80, seed: int = 0, jitter: float = 0.0,
-                     checkpoint: Path | None = None, progress: bool = True, dt: float = 0.5, decay_bins: int = 12):
-    """L-BFGS-B of C_I from the tones `pulses` (e.g. `initial_tones`): (pulses, figures)."""
+                     checkpoint: Path | None = None, progress: bool = True, dt: float = 0.5, decay_bins: int = 12,
+                     drift_window=None):
+    """L-BFGS-B of C_I from the tones `pulses` (e.g. `initial_tones`): (pulses, figures). With a
+    `drift_window` (`ensemble.DriftWindow`), of the mean C_I over its members (`costs.ensemble_cost`:
+    each member's chip and line gains); the figures then hold each member's."""
     from ..jax64 import jax
     from ..readout.estimate import ReadoutPhysics
+    from .costs import ensemble_cost
     from .optimize import optimise
 
     jax.config.update("jax_enable_x64", True)
     q = device.qubit(qubit)
     param = stage1_parametrization(pulses, window, q, drive_max=drive_max)
-    cost = readout_estimate_cost(param, ReadoutPhysics.of(device, qubit), transmon_line=q.line_for("transmon")[0],
-                                 resonator_line=q.line_for("readout")[0], dt=dt, w_g=w_g, reset_weight=reset_weight,
-                                 decay_bins=decay_bins)
+    lines = {"transmon_line": q.line_for("transmon")[0], "resonator_line": q.line_for("readout")[0]}
+    options = dict(dt=dt, w_g=w_g, reset_weight=reset_weight, decay_bins=decay_bins, **lines)
+    if drift_window is None:
+        cost = readout_estimate_cost(param, ReadoutPhysics.of(device, qubit), **options)
+    else:
+        members = drift_window.members(tuple(lines.values()))
+        cost = ensemble_cost([readout_estimate_cost(param, ReadoutPhysics.of(m.device(device, qubit), qubit),
+                                                    gains={ln: m.gain(ln) for ln in lines.values()}, **options)
+                              for m in members], [m.label for m in members])
     start = cost.describe(param.x0())
     res = optimise(cost, maxiter=maxiter, seed=seed, jitter=jitter, checkpoint=checkpoint, progress=progress,
                    name="readout_reset")
@@ -146,4 +164,7 @@ def optimise_readout(device, qubit: str, pulses, window: float, *, w_g: float = 
             "wall_time_s": res.wall_time, "message": res.message, "w_g": w_g, "reset_weight": reset_weight,
             "drive_max": drive_max, "seed": seed, "jitter": jitter, "dt": dt, "decay_bins": decay_bins,
             "history": res.history}
+    if drift_window is not None:
+        info["robust"] = {"window": drift_window.key(), "window_text": drift_window.describe(),
+                          "members": [m.label for m in members]}
     return param.events(res.x), info

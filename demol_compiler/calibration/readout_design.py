@@ -163,13 +163,15 @@ def design_dispersive_readout(qubit, transitions, *, window: float, photons: flo
 def design_conditional_stage(device, qubit: str, transitions, *, window: float, amplitude: float | None,
                              frequency: float | None, t_rise: float, shelve: bool, shelve_duration: float,
                              optimise: bool, w_g: float, reset_weight: float, checkpoint=None, progress: bool = False,
-                             calibrate: bool = True):
+                             calibrate: bool = True, drift_window=None):
     """Stage I tones of the conditional-displacement readout and its figures (`conditional`):
     shelving pulse (if `shelve`) and CD tones from 2/3 of the shelving pulse on. `amplitude` None:
     `default_conditional_drive`. Calibrated (`calibrate`; about 1 min on 2 cores): the cancel tone
     by linear response, then, with `optimise`, L-BFGS-B of C_I on the SNR estimate
     (`readout_control`; `reset_weight` and `w_g` weigh the resonator reset against the readout),
-    resuming from `checkpoint` (a path, removed once done). Uncalibrated: the analytic cancel tone."""
+    resuming from `checkpoint` (a path, removed once done); with a `drift_window`, of the mean C_I over
+    its ensemble (`ensemble`; the cancel tone stays the nominal chip's). Uncalibrated: the analytic
+    cancel tone."""
     from .conditional import design_conditional_readout
 
     q = device.qubit(qubit)
@@ -187,7 +189,8 @@ def design_conditional_stage(device, qubit: str, transitions, *, window: float, 
     # an interrupted calibration resumes from its checkpoint (removed once the record is saved)
     checkpoint.parent.mkdir(parents=True, exist_ok=True)
     pulses, control = optimise_readout(device, qubit, initial, window, w_g=w_g, reset_weight=reset_weight,
-                                       drive_max=max(amplitude, 1e-9), progress=progress, checkpoint=checkpoint)
+                                       drive_max=max(amplitude, 1e-9), progress=progress, checkpoint=checkpoint,
+                                       drift_window=drift_window)
     checkpoint.unlink(missing_ok=True)
     return pulses, {**info, "control": control}
 

@@ -49,6 +49,16 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _add_robust_flags(p: argparse.ArgumentParser, what: str) -> None:
+    from ..calibration.ensemble import AXES, DEFAULT_WINDOW
+
+    p.add_argument("--robust", action="store_true", help=what)
+    default = ",".join(f"{k}={v:g}" for k, v in DEFAULT_WINDOW.items())
+    p.add_argument("--robust-window", default=None, metavar="DRIFT=W,...",
+                   help=f"the drift window's half-widths (default {default}; drifts: "
+                        + ", ".join(f"{k} ({u})" for k, (u, _) in AXES.items()) + "); implies --robust")
+
+
 def _add_compile_commands(sub) -> None:
     """compile, calibrate, device, plugins and show."""
     p = sub.add_parser("compile", help="compile demolition_measure for a device into a schedule file")
@@ -73,6 +83,8 @@ def _add_compile_commands(sub) -> None:
                         "1-2 min on 2 cores, saved to the user store); they use their uncalibrated design, marked in "
                         "the provenance")
     p.add_argument("--calibrate", action="store_true", help=argparse.SUPPRESS)  # now the default; kept for old scripts
+    _add_robust_flags(p, "use the calibrations robust over a drift window (made by demol calibrate --robust; "
+                         "missing ones are calibrated)")
     p.set_defaults(func=_cmd_compile)
 
     p = sub.add_parser("calibrate", help="calibrate the stages of a device and store the result (1-2 min on 2 "
@@ -85,6 +97,8 @@ def _add_compile_commands(sub) -> None:
                    help="ns the stage windows are planned into (default: the spec's pipeline.budget, else 1000)")
     p.add_argument("--no-check", dest="check", action="store_false",
                    help="skip the check of every stage alone with one more transmon level (about 5 min at 5 x 25)")
+    _add_robust_flags(p, "calibrate each stage for the mean over an ensemble of drifted chips (docs/calibration.md "
+                         "'Robust calibration'; about 7x the Stage I optimisation)")
     add_fanout_flags(p, "device")
     p.set_defaults(func=_cmd_calibrate)
 

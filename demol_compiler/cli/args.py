@@ -151,3 +151,12 @@ def _check_folder(path: str | None, what: str) -> None:
     if p.exists() and not p.is_dir():
         raise DemolError(f"{what} {path}: is a file, not a folder")
     _writable_folder(p if p.is_dir() else (p.parent if str(p.parent) else Path(".")), what, path)
+
+
+def drift_window_of(args: argparse.Namespace):
+    """The robust calibration's window of --robust / --robust-window (None: a nominal calibration)."""
+    from ..calibration.ensemble import DriftWindow
+
+    if not (getattr(args, "robust", False) or getattr(args, "robust_window", None)):
+        return None
+    return DriftWindow.parse(args.robust_window)

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import DemolError
-from .args import _backend, _check_folder, _check_output, _initial, _parse_options, _parse_replace
+from .args import _backend, _check_folder, _check_output, _initial, _parse_options, _parse_replace, drift_window_of
 
 
 def _print_notice(notice) -> None:
@@ -50,7 +50,7 @@ def _cmd_compile(args: argparse.Namespace) -> int:
     schedule = compile_schedule(device, instruction, disable=tuple(args.disable), replace=_parse_replace(args.replace),
                                 allow_clipping=args.allow_clipping, options=_parse_options(args.option),
                                 budget=args.budget, calibrate=not args.no_calibrate, progress=True,
-                                on_notice=_print_notice)
+                                on_notice=_print_notice, drift_window=drift_window_of(args))
     save_schedule(schedule, args.out)
     if hasattr(schedule, "members"):  # a chip schedule
         _notice_uncalibrated(schedule, args.device, ",".join(schedule.qubits))
@@ -105,7 +105,7 @@ def _cmd_calibrate(args: argparse.Namespace) -> int:
     default_bound = DemolitionMeasure.model_fields["max_duration"].default
     instruction = DemolitionMeasure(qubit=args.qubit, max_duration=max(default_bound, args.budget or 0.0))
     schedule = compile_schedule(device, instruction, calibrate=True, store=store, progress=True,
-                                budget=args.budget, on_notice=_print_notice)
+                                budget=args.budget, on_notice=_print_notice, drift_window=drift_window_of(args))
     print(f"calibrated {args.device} {args.qubit}: {schedule.provenance.calibration or 'nothing to calibrate'} "
           f"in {store.directories[0]}")
     if args.check:

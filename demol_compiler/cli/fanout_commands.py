@@ -90,9 +90,10 @@ def calibrate_many(args: argparse.Namespace, device, qubits: tuple[str, ...], st
     """demol calibrate DEVICE --qubits ...: one task per qubit (its one-qubit view); the new
     records of every finished qubit go into the store, also when another failed."""
     from ..fanout import calibrate_qubits
+    from .args import drift_window_of
 
     run = calibrate_qubits(device, qubits, store, budget=args.budget, check=args.check, workers=args.workers,
-                           scheduler=args.scheduler, progress=True)
+                           scheduler=args.scheduler, progress=True, drift_window=drift_window_of(args))
     for outcome in run.outcomes:
         if not outcome.ok:
             continue

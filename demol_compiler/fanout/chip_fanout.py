@@ -59,12 +59,15 @@ def readout_chip(chip, qubits: Sequence[str], options: dict, seed: int = 0, *, w
 
 
 def calibrate_qubits(device, qubits: Sequence[str], store, *, budget: float | None = None, check: bool = False,
-                     workers: int | None = None, scheduler: str | None = None, progress: bool = True) -> FanoutRun:
+                     workers: int | None = None, scheduler: str | None = None, progress: bool = True,
+                     drift_window=None) -> FanoutRun:
     """Calibrate each qubit's one-qubit view (`qubit_tasks.calibrate_task`, reading the records
     of `store`'s directories), then save every finished qubit's new records into `store`'s first
-    directory, also when other qubits failed (the store is per record, so nothing is partial)."""
+    directory, also when other qubits failed (the store is per record, so nothing is partial).
+    `drift_window`: a robust calibration's (`calibration.ensemble.DriftWindow`; None: nominal)."""
     spec = device.model_dump(mode="json")
-    options = {"read_dirs": [str(d) for d in store.directories], "budget": budget, "check": check}
+    options = {"read_dirs": [str(d) for d in store.directories], "budget": budget, "check": check,
+               "robust_window": None if drift_window is None else drift_window.text()}
     run = run_per_qubit(calibrate_task, [Job(q, spec, options, 0) for q in qubits], what="calibrate",
                         workers=workers, scheduler=scheduler, progress=progress)
     save_calibrations(run, store)

@@ -25,7 +25,9 @@ def calibrate_task(spec: dict, qubit: str, options: dict, seed: int) -> dict:  #
     """Calibrate every stage of `qubit`'s one-qubit view that has no record in options["read_dirs"]
     (store directories, read only; absent ones are skipped) and return {"qubit", "calibration"
     (the provenance's STAGE=KEY line), "records" (the new records' JSON data), "notices", and with
-    options["check"] "check" (`stage_truncation_check`'s report)}. options["budget"]: ns (or None)."""
+    options["check"] "check" (`stage_truncation_check`'s report)}. options["budget"]: ns (or None);
+    options["robust_window"]: a robust calibration's window as `DriftWindow.parse` reads it (or None)."""
+    from ..calibration.ensemble import DriftWindow
     from ..calibration.store import CalibrationStore
     from ..model.device import device_from_data
     from ..model.instruction import DemolitionMeasure
@@ -37,7 +39,9 @@ def calibrate_task(spec: dict, qubit: str, options: dict, seed: int) -> dict:  #
     instruction = DemolitionMeasure(qubit=qubit, max_duration=max(default_bound, budget or 0.0))
     with tempfile.TemporaryDirectory(prefix="demol-calibrate-") as tmp:
         store = CalibrationStore([Path(tmp), *(Path(d) for d in options.get("read_dirs", ()))])
-        schedule = compile_schedule(view, instruction, calibrate=True, store=store, progress=False, budget=budget)
+        window = options.get("robust_window")
+        schedule = compile_schedule(view, instruction, calibrate=True, store=store, progress=False, budget=budget,
+                                    drift_window=None if window is None else DriftWindow.parse(window))
         records = [json.loads(p.read_text(encoding="utf-8")) for p in sorted(Path(tmp).glob("*.json"))]
     result = {"qubit": qubit, "calibration": schedule.provenance.calibration, "records": records,
               "notices": [str(n) for n in schedule.notices]}

@@ -7,6 +7,7 @@ from dataclasses import dataclass, field
 from functools import cached_property
 
 from ..calibration.budget import DEFAULT_BUDGET, WindowPlan, plan_windows, slot_windows
+from ..calibration.ensemble import DriftWindow
 from ..calibration.store import CalibrationRecord, CalibrationStore, calibration_key
 from ..model.device import DeviceSpec, QubitSpec
 from ..model.instruction import DemolitionMeasure
@@ -39,6 +40,7 @@ class CompileContext:
     validated_options: dict[str, StageOptions] = field(default_factory=dict)  # of passes that declare a model
     active_stages: tuple[str, ...] = ()  # the planned stage passes, in order
     budget: float | None = None  # ns the stage windows are planned into (`calibration.budget`); None: the default
+    drift_window: DriftWindow | None = None  # a robust calibration's window (`calibration.ensemble`); None: nominal
 
     @cached_property
     def window_plan(self) -> WindowPlan:
@@ -71,8 +73,11 @@ class CompileContext:
 
     def calibration_key(self, duration: float, params: dict | None = None) -> str:
         """Store key of the current pass's calibration: device, qubit, stage, its options,
-        its window (ns) and the design parameters `params` it was made with."""
+        its window (ns), the design parameters `params` it was made with and a robust
+        calibration's drift window."""
         options = {**self.options.get(self.current_pass, {}), **(params or {}), "window_ns": duration}
+        if self.drift_window is not None:
+            options["robust"] = self.drift_window.key()
         return calibration_key(self.device.qubit_physics_hash(self.qubit_name), self.qubit_name, self.current_pass,
                                options)
 
@@ -114,7 +119,9 @@ class CompileContext:
         record = CalibrationRecord(key=key, device_spec_hash=self.device.qubit_physics_hash(self.qubit_name),
                                    qubit=self.qubit_name, stage=self.current_pass, duration=duration,
                                    pulses=tuple(pulses), figures=info,
-                                   command=f"demol calibrate <device> --qubit {self.qubit_name}")
+                                   command=f"demol calibrate <device> --qubit {self.qubit_name}" + (
+                                       "" if self.drift_window is None else
+                                       f" --robust --robust-window {self.drift_window.text()}"))
         self.store.save(record)
         self.record_calibration(key, "calibrated")
         return record.pulses

@@ -9,6 +9,7 @@ from collections.abc import Callable
 from types import ModuleType
 
 from .. import __version__
+from ..calibration.ensemble import DriftWindow
 from ..calibration.store import CalibrationStore
 from ..errors import DemolWarning, PipelineError
 from ..model.device import DeviceSpec
@@ -38,6 +39,7 @@ def compile_qubit(
     budget: float | None = None,
     on_notice: Callable[[CompileNotice], None] | None = None,
     plugins: list | None = None,
+    drift_window: DriftWindow | None = None,
 ) -> SampledSchedule:
     """Compile `instruction` for `device`. `disable`/`replace` add to the spec's own
     pipeline config; `created` fixes the provenance time stamp (default: now, UTC).
@@ -49,7 +51,9 @@ def compile_qubit(
     `calibration.budget.DEFAULT_BUDGET`; never above the instruction's max_duration). What the
     compile has to say (e.g. that a stage is being calibrated) is in the result's `notices` and goes
     to `on_notice` as it happens (the CLI prints it on stderr). `plugins`: the loaded plugins
-    (`plugin_loader.discover_plugins`) when the caller has them (a chip compiles many qubits)."""
+    (`plugin_loader.discover_plugins`) when the caller has them (a chip compiles many qubits).
+    `drift_window`: use (and with `calibrate` make) the calibrations robust over that window
+    (`calibration.ensemble`, `demol calibrate --robust`)."""
     device.qubit(instruction.qubit)  # clear error for an unknown qubit
     config = device.pipeline
     plugins = discover_plugins(extra_plugins) if plugins is None else plugins
@@ -71,6 +75,7 @@ def compile_qubit(
         active_stages=tuple(p.name for p in stages),
         budget=budget if budget is not None else config.budget,
         on_notice=on_notice,
+        drift_window=drift_window,
     )
     _drop_options_of_absent_stages(ctx, {p.name for p in stages} | {lowering.name}, plugins)
     validate_options(stages, ctx)

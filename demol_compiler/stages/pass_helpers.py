@@ -42,10 +42,11 @@ def tau_r_window(ctx, multiple: float) -> float:
 
 def calibrated_block(ctx, name: str, design, window: float, t_rise: float) -> StageBlock | None:
     """The stage's block from its stored (or, with --calibrate, newly computed) calibration of
-    `design(device, qubit, duration=window, t_rise=t_rise)`; None when there is none (the stage
-    then builds its quick design)."""
-    pulses = ctx.calibrated(lambda: design(ctx.device, ctx.qubit_name, duration=window, t_rise=t_rise), window,
-                            {"t_rise": t_rise})
+    `design(device, qubit, duration=window, t_rise=t_rise)` (and drift_window=..., for a robust
+    calibration, `ctx.drift_window`); None when there is none (the stage then builds its quick design)."""
+    robust = {} if ctx.drift_window is None else {"drift_window": ctx.drift_window}
+    pulses = ctx.calibrated(lambda: design(ctx.device, ctx.qubit_name, duration=window, t_rise=t_rise, **robust),
+                            window, {"t_rise": t_rise})
     return None if pulses is None else StageBlock(name=name, duration=window, pulses=pulses)
 
 

@@ -75,7 +75,8 @@ def _conditional(ctx, opts: ReadoutResetOptions, window: float):
             ctx.device, ctx.qubit_name, ctx.transitions, window=window, amplitude=opts.conditional_drive,
             frequency=opts.conditional_frequency, t_rise=opts.t_rise, shelve=opts.shelve,
             shelve_duration=opts.shelve_duration, optimise=opts.optimise, w_g=0.5 if opts.w_g is None else opts.w_g,
-            reset_weight=opts.reset_weight, checkpoint=checkpoint, progress=ctx.progress, calibrate=calibrate)
+            reset_weight=opts.reset_weight, checkpoint=checkpoint, progress=ctx.progress, calibrate=calibrate,
+            drift_window=ctx.drift_window)
 
     stored = ctx.calibrated(make, window, params)
     return stored if stored is not None else make(calibrate=False)[0]

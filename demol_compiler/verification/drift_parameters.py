@@ -25,6 +25,7 @@ import numpy as np
 
 from ..errors import SpecError
 from ..model.ir import SampledSchedule
+from ..model.spec_changes import changed_qubit, scaled_linewidth, shifted_frequency
 
 __all__ = ["DriftParameter", "drift_parameters", "perturbed", "T2_FLOOR_NOTE"]
 
@@ -58,48 +59,19 @@ class DriftParameter:
 
 def _qubit_update(schedule: SampledSchedule, change: Callable[[dict], None]) -> SampledSchedule:
     """The schedule with its qubit's spec (as JSON data) changed in place by `change`."""
-    device = schedule.device
-    q = schedule.timed.qubit
-    data = device.qubits[q].model_dump(mode="json", exclude_none=True)
-    change(data)
-    try:
-        spec = type(device.qubits[q]).model_validate(data)
-    except ValueError as exc:
-        raise SpecError(f"drift: the perturbed spec of {q} is invalid: {' '.join(str(exc).split())[:200]}") from None
-    return replace(schedule, device=device.model_copy(update={"qubits": {**device.qubits, q: spec}}))
+    return replace(schedule, device=changed_qubit(schedule.device, schedule.timed.qubit, change))
 
 
 def _shift(mode: str, key: str, mhz: float):
     def apply(schedule: SampledSchedule, x: float) -> SampledSchedule:
-        def change(d: dict) -> None:
-            d[mode][key] = d[mode][key] + x * mhz * 1e-3
-        return _qubit_update(schedule, change)
-    return apply
-
-
-def _scale_rate(mode: str):
-    """kappa of `mode` scaled by 1 + x/100 (its decay_rate, or its t1 divided)."""
-    def apply(schedule: SampledSchedule, x: float) -> SampledSchedule:
-        f = 1.0 + x / 100.0
-
-        def change(d: dict) -> None:
-            m = d[mode]
-            if "decay_rate" in m:
-                m["decay_rate"] = m["decay_rate"] * f
-            else:
-                m["t1"] = m["t1"] / f
-        return _qubit_update(schedule, change)
+        return replace(schedule, device=shifted_frequency(schedule.device, schedule.timed.qubit, mode, key,
+                                                          x * mhz * 1e-3))
     return apply
 
 
 def _resonator_linewidth(schedule: SampledSchedule, x: float) -> SampledSchedule:
-    """kappa_r x (1 + x/100): the resonator's own decay, or with a Purcell filter the filter's
-    decay into the feedline (what sets the dressed linewidth there)."""
-    if schedule.device.qubits[schedule.timed.qubit].purcell_filter is not None:
-        def change(d: dict) -> None:
-            d["purcell_filter"]["decay_rate"] = d["purcell_filter"]["decay_rate"] * (1.0 + x / 100.0)
-        return _qubit_update(schedule, change)
-    return _scale_rate("resonator")(schedule, x)
+    """kappa_r x (1 + x/100) (`model.spec_changes.scaled_linewidth`: with a Purcell filter, the filter's)."""
+    return replace(schedule, device=scaled_linewidth(schedule.device, schedule.timed.qubit, 1.0 + x / 100.0))
 
 
 def _coupling(schedule: SampledSchedule, x: float) -> SampledSchedule:

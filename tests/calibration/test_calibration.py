@@ -5,7 +5,7 @@ import json
 import numpy as np
 import pytest
 
-from demol_compiler.calibration.design import lambda_couplings
+from demol_compiler.calibration.chain_model import lambda_couplings
 from demol_compiler.calibration.parametrize import StageParametrization
 from demol_compiler.calibration.store import SHIPPED_DIR, CalibrationRecord, CalibrationStore, calibration_key
 from demol_compiler.errors import DemolError
