@@ -12,6 +12,13 @@ demol verify schedules/paper_q0.h5 --shots 600 --eta 1.0 --also-eta 0.5 --out sc
 # The shipped report is the plain report above with this run's `robustness` block added.
 demol verify schedules/paper_q0.h5 --robustness --robustness-checkpoint schedules/paper_q0.drift_runs.jsonl \
   --out /tmp/paper_q0.robust.json --plots /tmp/paper_q0_robust_plots
+# the robust calibration of the default drift window (issue 27; shipped in the store, 621 s), its schedule and
+# its frequency and xy-gain budgets (13 min); the chain model's trade-off over wider windows (38 s)
+#   demol calibrate paper --qubit q0 --robust --store demol_compiler/data/calibrations --no-check
+demol compile paper --qubit q0 --robust --out schedules/paper_q0_robust.h5
+demol verify schedules/paper_q0_robust.h5 --shots 200 --robustness --robustness-shots 0 --drift qubit_frequency \
+  --drift gain:q0.xy --robustness-checkpoint schedules/paper_q0_robust.drift_runs.jsonl --out schedules/paper_q0_robust.verify.json
+python benchmarks/robust_tradeoff.py --out benchmarks/results/robust_tradeoff.json --plot docs/robust_tradeoff.png
 # the paper device on instrument channels (user-guide "Instruments"; about 7-10 min each)
 for dev in paper_qblox paper_zi; do
   demol compile $dev --qubit q0 --out schedules/${dev}_q0.h5

@@ -37,7 +37,7 @@ from .chain_model import ChainMember, lambda_couplings, member_residuals, robust
 __all__ = [
     "FLOQUET_LEVELS", "G_MAX_FRACTION",
     "sideband_tone_amplitude", "converged_sideband", "floquet_levels", "E_MAX_CONVERGED", "RESONANCE_SHIFT_TOLERANCE",
-    "design_qubit_reset", "design_leakage_removal", "effective_length",
+    "design_qubit_reset", "design_leakage_removal", "effective_length", "chain_member", "sideband_stark",
 ]
 
 FLOQUET_LEVELS = (5, 8)  # (transmon, resonator); the transmon's are the spec's when it has more
@@ -110,30 +110,39 @@ def _sideband_inputs(device: DeviceSpec, qubit: str, duration: float, t_rise: fl
     return q.line_for("transmon")[0], resonator_linewidth(q), q.resonator.gamma, effective_length(duration, t_rise)
 
 
-def _ensemble_chain(device: DeviceSpec, qubit: str, drift_window, line: str):
-    """The robust window's members as the sideband chain sees them (`chain_model.ChainMember`):
-    each member chip's e-f and f0-g1 shifts from the nominal dressed spectrum, its kappa_r and
-    the amplitude factor on the transmon line `line`."""
+def chain_member(device: DeviceSpec, qubit: str, member, line: str, nominal=None) -> ChainMember:
+    """An ensemble member (`ensemble.Member`) as the sideband chain sees it (`chain_model.ChainMember`):
+    the member chip's e-f and f0-g1 shifts from the nominal dressed spectrum (`nominal`, default
+    computed), its kappa_r and the amplitude factor on the transmon line `line`."""
+    from ..physics.spectrum import transitions
+
+    nominal = nominal or transitions(device, qubit)
+    chip = member.device(device, qubit)
+    t = transitions(chip, qubit) if member.drifts else nominal
+    return ChainMember(member.label, member.gain(line), t.ef - nominal.ef, t.f0_g1 - nominal.f0_g1,
+                       resonator_linewidth(chip.qubit(qubit)))
+
+
+def sideband_stark(device: DeviceSpec, qubit: str, info: dict) -> tuple[float, ...]:
+    """The AC Stark shifts of a sideband design (its record's figures `info`) per swap coupling
+    squared (GHz per (rad/ns)^2): (ef, swap) for Stage III, (swap,) for Stage II; the Floquet
+    resonances less the dressed transitions, which grow with the tone amplitude squared."""
     from ..physics.spectrum import transitions
 
     nominal = transitions(device, qubit)
-    members = []
-    for m in drift_window.members((line,)):
-        chip = m.device(device, qubit)
-        t = transitions(chip, qubit) if m.drifts else nominal
-        members.append(ChainMember(m.label, m.gain(line), t.ef - nominal.ef, t.f0_g1 - nominal.f0_g1,
-                                   resonator_linewidth(chip.qubit(qubit))))
-    return nominal, members
+    per_g2 = 1.0 / info["g_swap"] ** 2
+    ef = ((info["ef_frequency"] - nominal.ef) * per_g2,) if "ef_frequency" in info else ()
+    return ef + ((info["swap_frequency"] - nominal.f0_g1) * per_g2,)
 
 
-def _robust_chain(device, qubit, drift_window, line, couplings, g_max, dephasing, flat, swap, f_ef=None):
+def _robust_chain(device, qubit, drift_window, line, couplings, g_max, dephasing, flat, stark):
     """(robust couplings, the record's 'robust' entry): the couplings minimising the ensemble-mean
-    chain residual (`chain_model.robust_couplings`) from the nominal design's `couplings`, its
-    Floquet resonance `swap` and (Stage III) its Stark-shifted ef frequency `f_ef` (GHz), which
-    give the AC Stark shifts' growth with the amplitude."""
-    nominal, members = _ensemble_chain(device, qubit, drift_window, line)
-    per_g2 = 1.0 / swap.coupling ** 2
-    stark = (((f_ef - nominal.ef) * per_g2,) if f_ef is not None else ()) + ((swap.frequency - nominal.f0_g1) * per_g2,)
+    chain residual (`chain_model.robust_couplings`) from the nominal design's `couplings` and its
+    Stark shifts (`sideband_stark`)."""
+    from ..physics.spectrum import transitions
+
+    nominal = transitions(device, qubit)
+    members = [chain_member(device, qubit, m, line, nominal) for m in drift_window.members((line,))]
     before = member_residuals(members, couplings, stark, dephasing, flat)
     robust, _ = robust_couplings(members, list(couplings), g_max, stark, dephasing, flat)
     after = member_residuals(members, robust, stark, dephasing, flat)
@@ -160,8 +169,10 @@ def design_qubit_reset(device: DeviceSpec, qubit: str, *, duration: float, t_ris
                                     partners=((0, 1),), levels=floquet_levels(device, qubit))
     robust = None
     if drift_window is not None:
+        stark = sideband_stark(device, qubit, {"g_swap": swap.coupling, "swap_frequency": swap.frequency,
+                                               "ef_frequency": f_ef})
         (c1, g), robust = _robust_chain(device, qubit, drift_window, line, [c1, g], g_max_fraction * kappa,
-                                        0.5 * gamma, flat, swap, f_ef)
+                                        0.5 * gamma, flat, stark)
         residual = robust["member_residuals"][0]
         amp_swap, swap, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
         f_ef = stark_shifted_transition(device, qubit, (2, 0), (1, 0), amp_swap, swap.frequency,
@@ -187,8 +198,9 @@ def design_leakage_removal(device: DeviceSpec, qubit: str, *, duration: float, t
     amp, res, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
     robust = None
     if drift_window is not None:
+        stark = sideband_stark(device, qubit, {"g_swap": res.coupling, "swap_frequency": res.frequency})
         (g,), robust = _robust_chain(device, qubit, drift_window, line, [g], g_max_fraction * kappa, 0.5 * gamma,
-                                     flat, res)
+                                     flat, stark)
         residual = robust["member_residuals"][0]
         amp, res, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
     pulses = (flat_top_tone(line, "swap", amp, duration, res.frequency, t_rise),)

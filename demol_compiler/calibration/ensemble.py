@@ -99,6 +99,8 @@ class DriftWindow:
         widths = {}
         for item in text.split(","):
             name, sep, value = item.partition("=")
+            if name.strip() in widths:
+                raise SpecError(f"robust window: {name.strip()} is given twice")
             try:
                 widths[name.strip()] = float(value) if sep else math.nan
             except ValueError:

@@ -89,3 +89,29 @@ def test_robust_couplings_trade_the_nominal_chip_for_the_window():
     assert mean <= np.mean(member_residuals(members, [g0], (0.0,), 0.0, 190.0)) * (1 + 1e-9)
     assert members[0].residual([g], (0.0,), 0.0, 190.0) >= nominal_residual * (1 - 1e-6)
     assert g <= 0.6 * KAPPA
+
+
+def test_the_shipped_robust_calibration_compiles_and_keeps_its_window(paper):
+    """`demol compile paper --robust` finds the shipped robust records (made by `demol calibrate
+    paper --robust`), under keys of their own; the Stage II/III records carry the window, the
+    members and the chain model's front point."""
+    from demol_compiler.calibration.store import CalibrationStore
+    from demol_compiler.model.instruction import DemolitionMeasure
+    from demol_compiler.pipeline.compiler import compile_schedule
+    from demol_compiler.schedule import load_schedule
+
+    store = CalibrationStore()
+    robust = compile_schedule(paper, DemolitionMeasure(qubit="q0"), calibrate=False, store=store,
+                              drift_window=DriftWindow.default())
+    nominal = load_schedule("schedules/paper_q0.h5")
+    assert [u.source for u in robust.provenance.calibrations] == ["stored"] * 3
+    assert {u.key for u in robust.provenance.calibrations}.isdisjoint(u.key for u in nominal.provenance.calibrations)
+    for use in robust.provenance.calibrations:
+        record = store.load(use.key)
+        assert "--robust-window amplitude=2,qubit_frequency=0.1" in record.command
+        robust_info = record.figures.get("robust") or record.figures["control"]["robust"]
+        assert robust_info["window"] == {"amplitude": 2.0, "qubit_frequency": 0.1}
+        if use.stage != "readout_reset":
+            front = robust_info["front_point"]
+            assert front["ensemble_residual"] <= front["nominal_design_ensemble_residual"] * (1 + 1e-9)
+            assert len(robust_info["member_residuals"]) == 5

@@ -27,13 +27,19 @@ def _out(suffix):
     return [f"{MISSING}{suffix}", "bad.txt", ".", ""]
 
 
+#: refused drift windows of --robust-window (calibration.ensemble.DriftWindow.parse)
+ROBUST_WINDOWS = ["bogus=1", "amplitude=-2", "qubit_frequency=x", "amplitude", "amplitude=inf", "=1",
+                  "amplitude=1,amplitude=2"]
+
 #: per command: positional candidates (good and bad), then flag -> bad values
 COMMANDS = {
     "compile": (["paper", "missing.yaml", "corrupt.yaml"],
                 {"--max-duration": POSITIVE, "--out": _out(".h5"), "--replace": ["nonsense", "=x"],
                  "--qubit": ["q9", ""], "--qubits": ["q9", "q0,q0", "", ",", "all,q9"],
-                 "--option": ["bad", "gap2=1", "nostage.x=1", "gap2.duration=abc", "gap2.duration=nan"]}),
-    "calibrate": (["missing.yaml", "corrupt.yaml"], {"--qubit": ["q9"], "--store": ["corrupt.yaml/sub"]}),
+                 "--option": ["bad", "gap2=1", "nostage.x=1", "gap2.duration=abc", "gap2.duration=nan"],
+                 "--robust-window": ROBUST_WINDOWS}),
+    "calibrate": (["missing.yaml", "corrupt.yaml"], {"--qubit": ["q9"], "--store": ["corrupt.yaml/sub"],
+                                                     "--robust-window": ROBUST_WINDOWS}),
     "device": (["no_such_device", "missing.yaml", "corrupt.yaml"], {"--out": _out(".yaml")}),
     "show": (["missing.h5", "corrupt.h5", "corrupt.json"], {}),
     "simulate": ([SCHEDULE, "missing.h5", "corrupt.h5"],
