@@ -2,6 +2,7 @@
 ensemble-mean costs and the chain model's robust couplings."""
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -103,7 +104,7 @@ def test_the_shipped_robust_calibration_compiles_and_keeps_its_window(paper):
     store = CalibrationStore()
     robust = compile_schedule(paper, DemolitionMeasure(qubit="q0"), calibrate=False, store=store,
                               drift_window=DriftWindow.default())
-    nominal = load_schedule("schedules/paper_q0.h5")
+    nominal = load_schedule(Path(__file__).resolve().parents[2] / "schedules" / "paper_q0.h5")
     assert [u.source for u in robust.provenance.calibrations] == ["stored"] * 3
     assert {u.key for u in robust.provenance.calibrations}.isdisjoint(u.key for u in nominal.provenance.calibrations)
     for use in robust.provenance.calibrations:
