@@ -18,6 +18,13 @@ demol verify schedules/paper_q0.h5 --robustness --robustness-checkpoint schedule
 demol compile paper --qubit q0 --robust --out schedules/paper_q0_robust.h5
 demol verify schedules/paper_q0_robust.h5 --shots 200 --robustness --robustness-shots 0 --drift qubit_frequency \
   --drift gain:q0.xy --robustness-checkpoint schedules/paper_q0_robust.drift_runs.jsonl --out schedules/paper_q0_robust.verify.json
+#   demol calibrate paper --qubit q0 --robust-window qubit_frequency=0.1,amplitude=2,resonator_linewidth=10 \
+#     --store demol_compiler/data/calibrations --no-check          # 25 min
+demol compile paper --qubit q0 --robust-window qubit_frequency=0.1,amplitude=2,resonator_linewidth=10 \
+  --out schedules/paper_q0_robust_kappa.h5
+demol verify schedules/paper_q0_robust_kappa.h5 --shots 200 --robustness --robustness-shots 0 \
+  --drift resonator_linewidth --drift gain:q0.xy --drift bath_temperature \
+  --robustness-checkpoint schedules/paper_q0_robust_kappa.drift_runs.jsonl --out schedules/paper_q0_robust_kappa.verify.json
 python benchmarks/robust_tradeoff.py --out benchmarks/results/robust_tradeoff.json --plot docs/robust_tradeoff.png
 # the paper device on instrument channels (user-guide "Instruments"; about 7-10 min each)
 for dev in paper_qblox paper_zi; do

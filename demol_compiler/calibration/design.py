@@ -19,6 +19,10 @@ population left after the flat top in the one-link chain model (g,1 decays at ka
 dephases at gamma/2); amplitude and resonance from Floquet. A second tone at f1-g2, as the
 paper uses, measured worse here: at these amplitudes the two nearby strong tones beat and
 drive f -> e (5 x 10 lab-frame check: P_g + P_e = 0.85 from |f> with photons).
+
+The chain models live in `chain_model`. A robust calibration (`ensemble.DriftWindow`, `demol
+calibrate --robust`) picks the couplings that minimise the chain residual averaged over the
+window's member chips (`_robust_chain`), then places the tones by Floquet as above.
 """
 
 from __future__ import annotations
