@@ -10,7 +10,7 @@ demol verify schedules/paper_q0.h5 --shots 600 --eta 1.0 --also-eta 0.5 --out sc
 # its drift budget (issue 27; docs/robustness.md): 52 direct perturbed runs at 5 x 12, 200 SME shots each,
 # 66 min on a loaded 2-core machine; the runs are kept in paper_q0.drift_runs.jsonl (a rerun reuses them).
 # The shipped report is the plain report above with this run's `robustness` block added.
-demol verify schedules/paper_q0.h5 --robustness --robustness-checkpoint schedules/paper_q0.drift_runs.jsonl \
+demol verify schedules/paper_q0.h5 --robustness --robustness-steps 6 --robustness-checkpoint schedules/paper_q0.drift_runs.jsonl \
   --out /tmp/paper_q0.robust.json --plots /tmp/paper_q0_robust_plots
 # the robust calibration of the default drift window (issue 27; shipped in the store, 621 s), its schedule and
 # its frequency and xy-gain budgets (13 min); the chain model's trade-off over wider windows (38 s)
