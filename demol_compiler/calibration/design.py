@@ -127,25 +127,28 @@ def chain_member(device: DeviceSpec, qubit: str, member, line: str, nominal=None
                        resonator_linewidth(chip.qubit(qubit)))
 
 
-def sideband_stark(device: DeviceSpec, qubit: str, info: dict) -> tuple[float, ...]:
+def sideband_stark(device: DeviceSpec, qubit: str, info: dict, nominal=None) -> tuple[float, ...]:
     """The AC Stark shifts of a sideband design (its record's figures `info`) per swap coupling
     squared (GHz per (rad/ns)^2): (ef, swap) for Stage III, (swap,) for Stage II; the Floquet
-    resonances less the dressed transitions, which grow with the tone amplitude squared."""
+    resonances less the dressed transitions (`nominal`, default computed), which grow with the
+    tone amplitude squared."""
     from ..physics.spectrum import transitions
 
-    nominal = transitions(device, qubit)
+    nominal = nominal or transitions(device, qubit)
     per_g2 = 1.0 / info["g_swap"] ** 2
     ef = ((info["ef_frequency"] - nominal.ef) * per_g2,) if "ef_frequency" in info else ()
     return ef + ((info["swap_frequency"] - nominal.f0_g1) * per_g2,)
 
 
-def _robust_chain(device, qubit, drift_window, line, couplings, g_max, dephasing, flat, stark):
+def _robust_chain(device, qubit, drift_window, line, couplings, g_max, dephasing, flat, design: dict):
     """(robust couplings, the record's 'robust' entry): the couplings minimising the ensemble-mean
     chain residual (`chain_model.robust_couplings`) from the nominal design's `couplings` and its
-    Stark shifts (`sideband_stark`)."""
+    Floquet figures `design` (g_swap, swap_frequency and for Stage III ef_frequency: its Stark
+    shifts, `sideband_stark`), one dressed spectrum of the nominal chip for all of them."""
     from ..physics.spectrum import transitions
 
     nominal = transitions(device, qubit)
+    stark = sideband_stark(device, qubit, design, nominal)
     members = [chain_member(device, qubit, m, line, nominal) for m in drift_window.members((line,))]
     before = member_residuals(members, couplings, stark, dephasing, flat)
     robust, _ = robust_couplings(members, list(couplings), g_max, stark, dephasing, flat)
@@ -173,14 +176,15 @@ def design_qubit_reset(device: DeviceSpec, qubit: str, *, duration: float, t_ris
                                     partners=((0, 1),), levels=floquet_levels(device, qubit))
     robust = None
     if drift_window is not None:
-        stark = sideband_stark(device, qubit, {"g_swap": swap.coupling, "swap_frequency": swap.frequency,
-                                               "ef_frequency": f_ef})
-        (c1, g), robust = _robust_chain(device, qubit, drift_window, line, [c1, g], g_max_fraction * kappa,
-                                        0.5 * gamma, flat, stark)
+        design = {"g_swap": swap.coupling, "swap_frequency": swap.frequency, "ef_frequency": f_ef}
+        (c1, g_robust), robust = _robust_chain(device, qubit, drift_window, line, [c1, g], g_max_fraction * kappa,
+                                               0.5 * gamma, flat, design)
         residual = robust["member_residuals"][0]
-        amp_swap, swap, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
-        f_ef = stark_shifted_transition(device, qubit, (2, 0), (1, 0), amp_swap, swap.frequency,
-                                        partners=((0, 1),), levels=floquet_levels(device, qubit))
+        if g_robust != g:  # the swap tone and the ef frequency depend on g~ alone (often capped: unchanged)
+            g = g_robust
+            amp_swap, swap, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
+            f_ef = stark_shifted_transition(device, qubit, (2, 0), (1, 0), amp_swap, swap.frequency,
+                                            partners=((0, 1),), levels=floquet_levels(device, qubit))
     amp_ef = math.sqrt(2.0) * c1
     pulses = (
         flat_top_tone(line, "ef", amp_ef, duration, f_ef, t_rise),
@@ -202,11 +206,13 @@ def design_leakage_removal(device: DeviceSpec, qubit: str, *, duration: float, t
     amp, res, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
     robust = None
     if drift_window is not None:
-        stark = sideband_stark(device, qubit, {"g_swap": res.coupling, "swap_frequency": res.frequency})
-        (g,), robust = _robust_chain(device, qubit, drift_window, line, [g], g_max_fraction * kappa, 0.5 * gamma,
-                                     flat, stark)
+        design = {"g_swap": res.coupling, "swap_frequency": res.frequency}
+        (g_robust,), robust = _robust_chain(device, qubit, drift_window, line, [g], g_max_fraction * kappa,
+                                            0.5 * gamma, flat, design)
         residual = robust["member_residuals"][0]
-        amp, res, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
+        if g_robust != g:  # the tone depends on g~ alone (at the cap it is unchanged)
+            g = g_robust
+            amp, res, convergence = converged_sideband(device, qubit, (2, 0), (0, 1), g)
     pulses = (flat_top_tone(line, "swap", amp, duration, res.frequency, t_rise),)
     info = {"g_swap": res.coupling, "model_residual": residual, "swap_frequency": res.frequency, "amp_swap": amp,
             **convergence}

@@ -85,7 +85,7 @@ class DriftWindow:
 
     @classmethod
     def of(cls, widths: dict[str, float]) -> DriftWindow:
-        return cls(tuple(sorted((k, float(v)) for k, v in widths.items() if v != 0.0)))
+        return cls(tuple((k, float(v)) for k, v in widths.items() if v != 0.0))
 
     @classmethod
     def default(cls) -> DriftWindow:
@@ -105,7 +105,7 @@ class DriftWindow:
                 widths[name.strip()] = float(value) if sep else math.nan
             except ValueError:
                 widths[name.strip()] = math.nan
-        return cls(tuple(sorted(widths.items())))
+        return cls(tuple(widths.items()))
 
     def key(self) -> dict[str, float]:
         """The window as the calibration key and record keep it."""

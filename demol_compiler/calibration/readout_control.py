@@ -98,12 +98,14 @@ def readout_estimate_cost(param: StageParametrization, phys, *, transmon_line: s
     on_xy = [p for p in param.initial if p.line == transmon_line]  # the rows of param.packed(x, transmon_line)
     transmon_rows = [k for k, p in enumerate(on_xy) if p.label != "shelve_ef"]
 
-    gains = gains or {}
+    gains = {line: g for line, g in (gains or {}).items() if g != 1.0}
     amplitude_column = jnp.zeros(9).at[2].set(1.0)  # pulses.tones.PACKED_FIELDS: the amplitude
 
     def packed(x, line):
         rows = param.packed(x, line, xp=jnp)
-        return rows * (1.0 + (gains.get(line, 1.0) - 1.0) * amplitude_column)
+        if line not in gains:  # the nominal chip's lines: no scaling in the traced cost
+            return rows
+        return rows * (1.0 + (gains[line] - 1.0) * amplitude_column)
 
     def figures(x):
         eps = resonator_frame_drive(tau, packed(x, resonator_line), phys.w_r, xp=jnp)
